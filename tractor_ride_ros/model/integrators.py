@@ -1,0 +1,222 @@
+"""Fixed-step integrators of the ride model: ``heun``, ``rk4`` and ``exact``.
+
+Every integrator advances states of shape ``(..., n_states)`` by one step ``dt`` from the road
+input sampled at the fractions ``stages`` of the step (``u`` of shape ``(..., n_stages,
+2 n_wheels)``, ``[zr, żr]``). ``heun`` and ``rk4`` are explicit Runge–Kutta methods; ``exact``
+is the exact discretization of the linear system with the road elevation taken piecewise-linear
+between the two ends of the step (a first-order hold), computed once with a matrix exponential.
+
+A step that makes an explicit method unstable for the given vehicle is refused with
+:class:`StabilityError`, naming the offending mode and the largest stable step.
+
+Tire lift-off (``wheel_force``) adds, per wheel, the upward force that stops a tire from pulling
+on the road. The explicit methods evaluate it at every stage; ``exact`` holds its value from the
+start of the step (zero-order hold), which keeps the step exact whenever no tire is lifted.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import ClassVar
+
+import numpy as np
+import scipy.linalg
+
+from tractor_ride_ros.model.errors import ModelError, StabilityError
+from tractor_ride_ros.model.system import RideSystem
+
+WheelForce = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""``(x, u) -> extra upward force on each unsprung mass (N)``; lift-off correction."""
+
+STABILITY_MARGIN = 1e-12
+"""Amplification allowed above 1 before a step counts as unstable (round-off only)."""
+
+
+class Integrator:
+    """Base of the fixed-step integrators; subclasses define ``stages`` and ``step``."""
+
+    name: ClassVar[str]
+    stages: ClassVar[tuple[float, ...]]
+
+    def __init__(self, system: RideSystem, dt: float) -> None:
+        if not np.isfinite(dt) or dt <= 0.0:
+            raise StabilityError(
+                f"integrator {self.name!r}: dt must be a positive number of seconds, got {dt}"
+            )
+        self.system = system
+        self.dt = float(dt)
+        self.check_stability()
+
+    def check_stability(self) -> None:
+        """Refuse an unstable step; the default (exact) is stable whenever the model is."""
+        unstable = self.system.eigenvalues().real > 1e-9
+        if np.any(unstable):
+            raise StabilityError(f"vehicle {self.system.vehicle.name!r} is dynamically unstable")
+
+    def step(
+        self, x: np.ndarray, u: np.ndarray, wheel_force: WheelForce | None = None
+    ) -> np.ndarray:
+        """States after one step; ``u`` holds the road input at each stage."""
+        raise NotImplementedError
+
+    def _rate(self, x: np.ndarray, u: np.ndarray, wheel_force: WheelForce | None) -> np.ndarray:
+        rate = self.system.derivative(x, u)
+        if wheel_force is not None:
+            rate = rate + wheel_force(x, u) @ self.system.b_wheel_force.T
+        return rate
+
+
+class _ExplicitRungeKutta(Integrator):
+    """An explicit method with stability polynomial ``1 + z + z²/2! + ... + z^order/order!``."""
+
+    order: ClassVar[int]
+
+    def amplification(self, dt: float) -> tuple[float, complex]:
+        """Largest ``|R(λ dt)|`` over the model's eigenvalues, and the eigenvalue that gives it."""
+        eigenvalues = self.system.eigenvalues()
+        z = eigenvalues * dt
+        terms = np.cumprod(
+            np.vstack([np.ones_like(z)] + [z / n for n in range(1, self.order + 1)]), axis=0
+        )
+        gains = np.abs(terms.sum(axis=0))
+        worst = int(np.argmax(gains))
+        return float(gains[worst]), complex(eigenvalues[worst])
+
+    def largest_stable_step(self) -> float:
+        """Bisection for the largest step with amplification at most 1 (s)."""
+        low, high = 0.0, self.dt
+        while self.amplification(high)[0] <= 1.0 + STABILITY_MARGIN:
+            low, high = high, 2.0 * high
+        for _ in range(60):
+            middle = 0.5 * (low + high)
+            if self.amplification(middle)[0] <= 1.0 + STABILITY_MARGIN:
+                low = middle
+            else:
+                high = middle
+        return low
+
+    def check_stability(self) -> None:
+        """Refuse ``dt`` when any mode's amplification factor exceeds 1."""
+        super().check_stability()
+        gain, eigenvalue = self.amplification(self.dt)
+        if gain > 1.0 + STABILITY_MARGIN:
+            frequency = abs(eigenvalue) / (2.0 * np.pi)
+            damping = -eigenvalue.real / abs(eigenvalue) if abs(eigenvalue) > 0 else 0.0
+            raise StabilityError(
+                f"integrator {self.name!r} is unstable with dt={self.dt:g} s for vehicle "
+                f"{self.system.vehicle.name!r}: amplification {gain:.6f} > 1 for the mode at "
+                f"{frequency:.2f} Hz (damping ratio {damping:.3f}); "
+                f"the largest stable step is {self.largest_stable_step():.6g} s"
+            )
+
+
+class Heun(_ExplicitRungeKutta):
+    """Heun's method (explicit trapezoid), second order; the paper's solver."""
+
+    name = "heun"
+    stages = (0.0, 1.0)
+    order = 2
+
+    def step(
+        self, x: np.ndarray, u: np.ndarray, wheel_force: WheelForce | None = None
+    ) -> np.ndarray:
+        """Predict with Euler, correct with the trapezoid rule."""
+        u0, u1 = u[..., 0, :], u[..., 1, :]
+        k1 = self._rate(x, u0, wheel_force)
+        k2 = self._rate(x + self.dt * k1, u1, wheel_force)
+        return x + 0.5 * self.dt * (k1 + k2)
+
+
+class RungeKutta4(_ExplicitRungeKutta):
+    """The classical fourth-order Runge–Kutta method."""
+
+    name = "rk4"
+    stages = (0.0, 0.5, 1.0)
+    order = 4
+
+    def step(
+        self, x: np.ndarray, u: np.ndarray, wheel_force: WheelForce | None = None
+    ) -> np.ndarray:
+        """Four stages, the road sampled at the start, middle and end of the step."""
+        h = self.dt
+        u0, u_mid, u1 = u[..., 0, :], u[..., 1, :], u[..., 2, :]
+        k1 = self._rate(x, u0, wheel_force)
+        k2 = self._rate(x + 0.5 * h * k1, u_mid, wheel_force)
+        k3 = self._rate(x + 0.5 * h * k2, u_mid, wheel_force)
+        k4 = self._rate(x + h * k3, u1, wheel_force)
+        return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+class Exact(Integrator):
+    """Exact discretization with the road elevation linear between step ends (first-order hold).
+
+    With ``u(t_k + s) = u_k + s v`` on the step, ``x_{k+1} = Φ x_k + Γ1 u_k + Γ2 v``, where
+    ``exp([[A, B, 0], [0, 0, I], [0, 0, 0]] dt) = [[Φ, Γ1, Γ2], ...]``. The road velocity of the
+    step is the slope of the hold, ``(zr_{k+1} - zr_k) / dt``, so the tire damping term stays
+    consistent with the elevation.
+    """
+
+    name = "exact"
+    stages = (0.0, 1.0)
+
+    def __init__(self, system: RideSystem, dt: float) -> None:
+        super().__init__(system, dt)
+        n, n_wheels = system.n_states, system.n_wheels
+        inputs = np.hstack([system.b, system.b_wheel_force])
+        m = inputs.shape[1]
+        block = np.zeros((n + 2 * m, n + 2 * m))
+        block[:n, :n] = system.a
+        block[:n, n : n + m] = inputs
+        block[n : n + m, n + m :] = np.eye(m)
+        expm = scipy.linalg.expm(block * self.dt)
+        self.phi = expm[:n, :n]
+        gamma1, gamma2 = expm[:n, n : n + m], expm[:n, n + m :]
+        g1_elevation, g1_velocity = gamma1[:, :n_wheels], gamma1[:, n_wheels : 2 * n_wheels]
+        g2_elevation = gamma2[:, :n_wheels]
+        self.gamma_start = g1_elevation  # multiplies zr_k
+        self.gamma_change = (g2_elevation + g1_velocity) / self.dt  # multiplies zr_{k+1} - zr_k
+        self.gamma_force = gamma1[:, 2 * n_wheels :]  # multiplies a held wheel force
+
+    def forcing(self, zr_start: np.ndarray, zr_end: np.ndarray) -> np.ndarray:
+        """Road contribution to ``x_{k+1}`` for elevations at the ends of the step(s)."""
+        return zr_start @ self.gamma_start.T + (zr_end - zr_start) @ self.gamma_change.T
+
+    def step(
+        self, x: np.ndarray, u: np.ndarray, wheel_force: WheelForce | None = None
+    ) -> np.ndarray:
+        """One exact step; the lift-off force, if any, is held from the start of the step."""
+        n_wheels = self.system.n_wheels
+        zr_start, zr_end = u[..., 0, :n_wheels], u[..., 1, :n_wheels]
+        x_next = x @ self.phi.T + self.forcing(zr_start, zr_end)
+        if wheel_force is not None:
+            x_next = x_next + wheel_force(x, u[..., 0, :]) @ self.gamma_force.T
+        return x_next
+
+    def propagate(self, x0: np.ndarray, zr: np.ndarray) -> np.ndarray:
+        """All states of a linear run at once: ``x0 (n,)`` and elevations ``zr (N+1, n_wheels)``.
+
+        Solves ``x_{k+1} = Φ x_k + w_k`` by a doubling scan (``log2 N`` matrix products over the
+        whole run instead of ``N`` small ones), which is what makes long offline runs fast.
+        """
+        terms = np.vstack([x0[None, :], self.forcing(zr[:-1], zr[1:])])
+        power = self.phi
+        shift = 1
+        while shift < terms.shape[0]:
+            terms[shift:] += terms[:-shift] @ power.T
+            power = power @ power
+            shift *= 2
+        return terms
+
+
+INTEGRATORS: dict[str, type[Integrator]] = {cls.name: cls for cls in (Heun, RungeKutta4, Exact)}
+
+
+def make_integrator(name: str, system: RideSystem, dt: float) -> Integrator:
+    """The integrator ``name`` for ``system`` and ``dt``; refuses unknown names, unstable steps."""
+    try:
+        cls = INTEGRATORS[name]
+    except KeyError:
+        raise ModelError(
+            f"unknown integrator {name!r}; expected one of {sorted(INTEGRATORS)}"
+        ) from None
+    return cls(system, dt)

@@ -1,0 +1,114 @@
+"""A driving scenario: the road, the speed, how long and how to integrate.
+
+Scenario files are YAML with the unit in each key's name::
+
+    name: paper_bump
+    description: ...
+    speed_m_per_s: 25.0
+    duration_s: 10.0
+    start_position_m: 0.0     # road coordinate of the front axle at t = 0 (default 0)
+    integrator: heun          # heun | rk4 | exact (default heun)
+    dt_s: 0.01                # default 0.01
+    road: {sample_spacing_m: 0.05, left: {type: flat}, right: {type: trapezoid, ...}}
+
+See :func:`tractor_ride_ros.model.road.road_from_config` for the forms of ``road``. Unknown
+keys are refused, so a misspelt key cannot pass silently.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tractor_ride_ros.model.config import Section, load_yaml
+from tractor_ride_ros.model.integrators import INTEGRATORS
+from tractor_ride_ros.model.road import (
+    DEFAULT_SAMPLE_SPACING_M,
+    RoadProfile,
+    SampledRoad,
+    road_from_config,
+    sample_road,
+)
+
+"""Integrator names a scenario may ask for."""
+
+_KEYS = (
+    "name",
+    "description",
+    "speed_m_per_s",
+    "duration_s",
+    "start_position_m",
+    "integrator",
+    "dt_s",
+    "road",
+)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run: the road, the constant speed and the integration settings (SI units)."""
+
+    name: str
+    road: RoadProfile
+    speed: float
+    """m/s, >= 0."""
+    duration: float
+    """s, > 0."""
+    start_position: float
+    """m, road coordinate of the front axle at t = 0."""
+    integrator: str
+    """One of :data:`INTEGRATORS`."""
+    dt: float
+    """s, > 0."""
+    sample_spacing: float
+    """m, spacing used when the road is sampled for publication or logging."""
+    description: str
+    source: Mapping[str, Any]
+    """The mapping as read, for the log's metadata."""
+
+    def sampled_road(self) -> SampledRoad:
+        """Return the road sampled at :attr:`sample_spacing` (a sampled road passes unchanged)."""
+        return sample_road(self.road, self.sample_spacing)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read a scenario file; relative road files are resolved against its directory."""
+    path = Path(path)
+    section = load_yaml(path)
+    return scenario_from_mapping(section.data, str(path), path.parent)
+
+
+def scenario_from_mapping(data: Mapping[str, Any], source: str, base_dir: Path) -> Scenario:
+    """Build a scenario from a mapping; ``source`` names it in errors (usually the file)."""
+    section = Section(data, source)
+    section.only(_KEYS)
+    name = section.string("name")
+    description = section.string("description", "")
+    speed = section.number("speed_m_per_s", nonnegative=True)
+    duration = section.number("duration_s", positive=True)
+    start_position = section.number("start_position_m", 0.0)
+    integrator = section.string("integrator", "heun", choices=INTEGRATORS)
+    dt = section.number("dt_s", 0.01, positive=True)
+    if dt > duration:
+        raise section.error("dt_s", f"must not exceed duration_s ({duration}), got {dt}")
+    road_section = section.section("road")
+    return Scenario(
+        name=name,
+        road=road_from_config(road_section, base_dir),
+        speed=speed,
+        duration=duration,
+        start_position=start_position,
+        integrator=integrator,
+        dt=dt,
+        sample_spacing=road_section.number(
+            "sample_spacing_m", DEFAULT_SAMPLE_SPACING_M, positive=True
+        ),
+        description=description,
+        source=copy.deepcopy(dict(data)),
+    )
+
+
+__all__ = ["Scenario", "load_scenario", "scenario_from_mapping"]
