@@ -1,0 +1,17 @@
+# A speed bump across the whole road: one half-sine 0.08 m high and 0.5 m long under both
+# tracks, crossed at 8 m/s (about 29 km/h). The front axle meets it at 2.0 s (16 m / 8 m/s).
+# The bump lasts 62.5 ms, about six steps of 0.01 s; rk4 samples the road at mid-step too.
+name: half_sine_speed_bump
+description: Half-sine speed bump, 0.08 m high over 0.5 m, both tracks, at 8 m/s.
+speed_m_per_s: 8.0
+duration_s: 6.0
+start_position_m: 0.0
+integrator: rk4
+dt_s: 0.01
+road:
+  sample_spacing_m: 0.01
+  both:
+    type: half_sine
+    start_m: 16.0
+    height_m: 0.08
+    length_m: 0.5
