@@ -1,0 +1,48 @@
+"""MCAP logs with the ``ros2`` profile: write, read (also truncated files) and recover.
+
+Usable without a running ROS graph; only ``deserialize`` imports rclpy.
+"""
+
+from __future__ import annotations
+
+from tractor_ride_ros.log.errors import (
+    LogError,
+    LogExistsError,
+    LogReadError,
+    LogSchemaError,
+    LogTruncatedWarning,
+    LogWriteError,
+)
+from tractor_ride_ros.log.reader import (
+    LogMessage,
+    deserialize,
+    message_class,
+    message_counts,
+    read_messages,
+    read_metadata,
+    read_topics,
+)
+from tractor_ride_ros.log.recover import RecoveryReport, recover
+from tractor_ride_ros.log.schemas import ros2msg_schema
+from tractor_ride_ros.log.writer import LogWriter, qos_profile_yaml
+
+__all__ = [
+    "LogError",
+    "LogExistsError",
+    "LogMessage",
+    "LogReadError",
+    "LogSchemaError",
+    "LogTruncatedWarning",
+    "LogWriteError",
+    "LogWriter",
+    "RecoveryReport",
+    "deserialize",
+    "message_class",
+    "message_counts",
+    "qos_profile_yaml",
+    "read_messages",
+    "read_metadata",
+    "read_topics",
+    "recover",
+    "ros2msg_schema",
+]
