@@ -16,6 +16,7 @@ start of the step (zero-order hold), which keeps the step exact whenever no tire
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import ClassVar
 
@@ -161,21 +162,36 @@ class Exact(Integrator):
 
     def __init__(self, system: RideSystem, dt: float) -> None:
         super().__init__(system, dt)
-        n, n_wheels = system.n_states, system.n_wheels
-        inputs = np.hstack([system.b, system.b_wheel_force])
-        m = inputs.shape[1]
-        block = np.zeros((n + 2 * m, n + 2 * m))
-        block[:n, :n] = system.a
-        block[:n, n : n + m] = inputs
-        block[n : n + m, n + m :] = np.eye(m)
-        expm = scipy.linalg.expm(block * self.dt)
-        self.phi = expm[:n, :n]
-        gamma1, gamma2 = expm[:n, n : n + m], expm[:n, n + m :]
-        g1_elevation, g1_velocity = gamma1[:, :n_wheels], gamma1[:, n_wheels : 2 * n_wheels]
-        g2_elevation = gamma2[:, :n_wheels]
+        n_wheels = system.n_wheels
+        elevation_input = system.b[:, :n_wheels]
+        velocity_input = system.b[:, n_wheels:]
+        self.phi, g1_elevation, g2_elevation = self._hold_integrals(elevation_input, ramp=True)
         self.gamma_start = g1_elevation  # multiplies zr_k
-        self.gamma_change = (g2_elevation + g1_velocity) / self.dt  # multiplies zr_{k+1} - zr_k
-        self.gamma_force = gamma1[:, 2 * n_wheels :]  # multiplies a held wheel force
+        change = g2_elevation
+        if np.any(velocity_input):  # tire damping: żr is the hold's slope
+            change = change + self._hold_integrals(velocity_input, ramp=False)[1]
+        self.gamma_change = change / self.dt  # multiplies zr_{k+1} - zr_k
+        self._gamma_force: np.ndarray | None = None
+
+    @property
+    def gamma_force(self) -> np.ndarray:
+        """Response to a wheel force held over the step (built on first use: lift-off only)."""
+        if self._gamma_force is None:
+            self._gamma_force = self._hold_integrals(self.system.b_wheel_force, ramp=False)[1]
+        return self._gamma_force
+
+    def _hold_integrals(self, inputs: np.ndarray, *, ramp: bool) -> tuple[np.ndarray, ...]:
+        """``Φ``, ``Γ1`` and (with ``ramp``) ``Γ2`` for ``inputs`` from one augmented expm."""
+        n, m = self.system.n_states, inputs.shape[1]
+        size = n + (2 * m if ramp else m)
+        block = np.zeros((size, size))
+        block[:n, :n] = self.system.a
+        block[:n, n : n + m] = inputs
+        if ramp:
+            block[n : n + m, n + m :] = np.eye(m)
+        expm = scipy.linalg.expm(block * self.dt)
+        integrals = (expm[:n, :n], expm[:n, n : n + m])
+        return (*integrals, expm[:n, n + m :]) if ramp else integrals
 
     def forcing(self, zr_start: np.ndarray, zr_end: np.ndarray) -> np.ndarray:
         """Road contribution to ``x_{k+1}`` for elevations at the ends of the step(s)."""
@@ -193,18 +209,25 @@ class Exact(Integrator):
         return x_next
 
     def propagate(self, x0: np.ndarray, zr: np.ndarray) -> np.ndarray:
-        """All states of a linear run at once: ``x0 (n,)`` and elevations ``zr (N+1, n_wheels)``.
+        """All states of linear runs: ``x0 (..., n)``, elevations ``zr (..., N+1, n_wheels)``.
 
-        Solves ``x_{k+1} = Φ x_k + w_k`` by a doubling scan (``log2 N`` matrix products over the
-        whole run instead of ``N`` small ones), which is what makes long offline runs fast.
+        Solves ``x_{k+1} = Φ x_k + w_k`` with every ``w_k`` from one matrix product. A single
+        run uses a doubling scan (``log2 N`` products over the whole run instead of ``N`` small
+        ones); several runs step together, vectorized across runs.
         """
-        terms = np.vstack([x0[None, :], self.forcing(zr[:-1], zr[1:])])
-        power = self.phi
-        shift = 1
-        while shift < terms.shape[0]:
-            terms[shift:] += terms[:-shift] @ power.T
-            power = power @ power
-            shift *= 2
+        terms = np.concatenate(
+            [x0[..., None, :], self.forcing(zr[..., :-1, :], zr[..., 1:, :])], axis=-2
+        )
+        if math.prod(terms.shape[:-2]) == 1:
+            run = terms.reshape(terms.shape[-2:])
+            power, shift = self.phi, 1
+            while shift < run.shape[0]:
+                run[shift:] += run[:-shift] @ power.T
+                power, shift = power @ power, 2 * shift
+            return run.reshape(terms.shape)
+        phi_t = self.phi.T
+        for k in range(1, terms.shape[-2]):
+            terms[..., k, :] += terms[..., k - 1, :] @ phi_t
         return terms
 
 

@@ -145,15 +145,25 @@ def simulate_batch(
             raise ModelError("every vehicle of a batch must have the same number of axles")
         stepper = make_integrator(integrator, system, dt)
         wheel_road = WheelRoad(system.vehicle)
-        stage_offsets = np.asarray(stepper.stages) * dt
-        inputs = np.empty((len(members), steps + 1, 2 * system.n_wheels))
-        stage_inputs = np.empty((len(members), steps, len(stepper.stages), 2 * system.n_wheels))
-        for row, run in enumerate(members):
-            road = scenarios[run].road
-            inputs[row] = wheel_road(road, position[run], speed[run])
-            fronts = position[run, :-1, None] + speed[run] * stage_offsets
-            stage_inputs[row] = wheel_road(road, fronts, speed[run])
-        group_states = _integrate(stepper, inputs, stage_inputs, tire_liftoff)
+        inputs = np.stack(
+            [wheel_road(scenarios[run].road, position[run], speed[run]) for run in members]
+        )
+        if isinstance(stepper, Exact) and not tire_liftoff:
+            zr = inputs[..., : system.n_wheels]
+            group_states = stepper.propagate(np.zeros((*inputs.shape[:-2], n_states)), zr)
+        else:
+            offsets = np.asarray(stepper.stages) * dt
+            stage_inputs = np.stack(
+                [
+                    wheel_road(
+                        scenarios[run].road,
+                        position[run, :-1, None] + speed[run] * offsets,
+                        speed[run],
+                    )
+                    for run in members
+                ]
+            )
+            group_states = _step_through(stepper, stage_inputs, tire_liftoff)
         group_outputs = compute_outputs(
             system, group_states, inputs, imu_point=imu_point, tire_liftoff=tire_liftoff
         )
@@ -182,19 +192,15 @@ def as_vehicle(vehicle: VehicleParams | RideSystem) -> VehicleParams:
     return vehicle.vehicle if isinstance(vehicle, RideSystem) else vehicle
 
 
-def _integrate(
-    integrator: Integrator, inputs: np.ndarray, stage_inputs: np.ndarray, tire_liftoff: bool
+def _step_through(
+    integrator: Integrator, stage_inputs: np.ndarray, tire_liftoff: bool
 ) -> np.ndarray:
-    """States ``(runs, n+1, n_states)`` of runs that share one integrator."""
-    runs, samples = inputs.shape[:2]
-    n_states = integrator.system.n_states
-    if isinstance(integrator, Exact) and not tire_liftoff and runs == 1:
-        zr = inputs[0, :, : integrator.system.n_wheels]
-        return integrator.propagate(np.zeros(n_states), zr)[None]
+    """States ``(runs, n+1, n_states)`` stepped one by one from the road at each stage."""
+    runs, steps = stage_inputs.shape[:2]
     wheel_force = LiftoffForce(integrator.system) if tire_liftoff else None
-    states = np.zeros((runs, samples, n_states))
+    states = np.zeros((runs, steps + 1, integrator.system.n_states))
     x = states[:, 0]
-    for k in range(samples - 1):
+    for k in range(steps):
         x = integrator.step(x, stage_inputs[:, k], wheel_force)
         states[:, k + 1] = x
     if not np.all(np.isfinite(states)):

@@ -1,0 +1,191 @@
+"""Runs of the model: symmetries, axle delays, lift-off, outputs, and the three entry points."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests.model.helpers import one_sided, scenario, table1_vehicle
+from tractor_ride_ros.model import (
+    ModelError,
+    RideSystem,
+    Stepper,
+    load_scenario,
+    default_config_dir,
+    sample_road,
+    simulate,
+    simulate_batch,
+)
+from tractor_ride_ros.model.road import Haversine, Step, Trapezoid, TwoTrackRoad
+
+BUMP = Trapezoid(start_m=10.0, height_m=0.1, ramp_up_m=2.0, plateau_m=12.0, ramp_down_m=2.0)
+
+
+@pytest.mark.parametrize("integrator", ["heun", "rk4", "exact"])
+def test_the_same_input_on_both_tracks_gives_no_roll(integrator: str) -> None:
+    road = TwoTrackRoad(left=BUMP, right=BUMP)
+    out = simulate(table1_vehicle(), scenario(road), integrator=integrator).outputs
+    assert np.abs(out.bounce).max() > 0.01
+    assert np.abs(out.roll).max() < 1e-12
+    assert np.abs(out.load_transfer_ratio).max() < 1e-12
+
+
+@pytest.mark.parametrize("integrator", ["heun", "rk4", "exact"])
+def test_mirroring_the_road_flips_roll_and_keeps_bounce_and_pitch(integrator: str) -> None:
+    vehicle = table1_vehicle()
+    right = simulate(vehicle, scenario(one_sided(BUMP, "right")), integrator=integrator).outputs
+    left = simulate(vehicle, scenario(one_sided(BUMP, "left")), integrator=integrator).outputs
+    assert np.abs(right.roll).max() > 0.01
+    np.testing.assert_allclose(left.roll, -right.roll, atol=1e-14)
+    np.testing.assert_allclose(left.bounce, right.bounce, atol=1e-14)
+    np.testing.assert_allclose(left.pitch, right.pitch, atol=1e-14)
+    np.testing.assert_allclose(left.tire_load[:, 0::2], right.tire_load[:, 1::2], atol=1e-8)
+
+
+def test_a_right_side_bump_raises_the_right_side_first_so_roll_goes_negative() -> None:
+    out = simulate(table1_vehicle(), scenario(one_sided(BUMP, "right"))).outputs
+    first = int(np.argmax(np.abs(out.roll) > 1e-4))
+    assert out.roll[first] < 0.0
+    assert out.load_transfer_ratio[first] > 0.0  # load moves onto the right tires
+
+
+def test_the_rear_axles_meet_a_feature_later_by_their_spacing_over_the_speed() -> None:
+    vehicle = table1_vehicle()
+    speed, dt = 20.0, 0.001
+    road = one_sided(Step(start_m=5.0, height_m=0.02), "right")
+    out = simulate(vehicle, scenario(road, speed=speed, duration=0.5, dt=dt)).outputs
+    arrival = [int(np.argmax(out.road_elevation[:, wheel] > 0.0)) for wheel in (1, 3, 5)]
+    for axle, index in ((1, arrival[1]), (2, arrival[2])):
+        delay = (vehicle.axles[0].x - vehicle.axles[axle].x) / speed
+        assert (index - arrival[0]) * dt == pytest.approx(delay, abs=dt)
+    assert np.all(out.road_elevation[:, 0::2] == 0.0)
+
+
+def test_the_paper_scenario_front_right_tire_reaches_the_bump_at_1_6_s() -> None:
+    paper = load_scenario(default_config_dir() / "scenarios" / "paper_bump.yaml")
+    out = simulate(table1_vehicle(), paper, dt=0.001, integrator="exact").outputs
+    first = int(np.argmax(out.road_elevation[:, 1] > 0.0))
+    assert first * 0.001 == pytest.approx(1.6, abs=0.0011)
+
+
+def test_the_paper_scenario_peaks_are_near_the_paper_and_on_the_right_side() -> None:
+    paper = load_scenario(default_config_dir() / "scenarios" / "paper_bump.yaml")
+    out = simulate(table1_vehicle(), paper).outputs
+    # The paper reports 3.4 deg roll, 0.88 deg pitch and 11.5 m/s^2; its bump shape is unknown,
+    # so only the order of magnitude is a property of the model.
+    assert 2.0 < np.degrees(np.abs(out.roll).max()) < 5.0
+    assert 0.5 < np.degrees(np.abs(out.pitch).max()) < 1.5
+    assert 7.0 < np.abs(out.vertical_acceleration).max() < 16.0
+    assert np.abs(out.roll[-1]) < 1e-3 * np.abs(out.roll).max()
+
+
+def test_at_rest_the_imu_reads_plus_g_on_z_and_nothing_else() -> None:
+    vehicle = table1_vehicle()
+    system = RideSystem(vehicle)
+    stepper = Stepper(system, TwoTrackRoad(), speed=10.0, imu_point=(1.0, 0.5, 0.8))
+    force = stepper.step().imu_specific_force
+    np.testing.assert_allclose(force, [0.0, 0.0, vehicle.gravity], atol=1e-12)
+
+
+def test_the_imu_specific_force_follows_the_body_point_acceleration_and_tilt() -> None:
+    vehicle = table1_vehicle()
+    point = (1.2, -0.4, 0.0)
+    result = simulate(vehicle, scenario(one_sided(BUMP)), imu_point=point)
+    out = result.outputs
+    expected_z = (
+        (out.body_point_acceleration(point[0], point[1]) + vehicle.gravity)
+        * np.cos(out.roll)
+        * np.cos(out.pitch)
+    )
+    np.testing.assert_allclose(out.imu_specific_force[:, 2], expected_z, rtol=1e-12, atol=1e-12)
+    # Rolled right side down, gravity shows on the body's +y (left) axis.
+    rolled = int(np.argmax(out.roll))
+    assert out.roll[rolled] > 0 and out.imu_specific_force[rolled, 1] > 0
+
+
+def test_vertical_acceleration_is_the_derivative_of_the_bounce_rate() -> None:
+    road = one_sided(Haversine(start_m=5.0, height_m=0.03, length_m=3.0))
+    dt = 0.0005
+    out = simulate(table1_vehicle(), scenario(road, speed=10.0, duration=1.5, dt=dt)).outputs
+    derivative = np.gradient(out.bounce_rate, dt)
+    scale = np.abs(out.vertical_acceleration).max()
+    assert np.abs(derivative[2:-2] - out.vertical_acceleration[2:-2]).max() < 1e-3 * scale
+
+
+def test_tire_loads_stay_near_the_static_loads_on_a_flat_road() -> None:
+    result = simulate(table1_vehicle(), scenario(TwoTrackRoad()))
+    np.testing.assert_allclose(
+        result.outputs.tire_load,
+        np.broadcast_to(
+            RideSystem(table1_vehicle()).static_tire_load, result.outputs.tire_load.shape
+        ),
+    )
+    assert not result.outputs.lifted.any()
+
+
+def test_with_lift_off_a_tire_never_pulls_and_the_lift_is_flagged() -> None:
+    road = one_sided(Step(start_m=5.0, height_m=0.25), "right")
+    harsh = scenario(road, speed=25.0, duration=1.0, dt=0.001)
+    for integrator in ("heun", "exact"):
+        free = simulate(table1_vehicle(), harsh, integrator=integrator, tire_liftoff=True).outputs
+        assert free.lifted.any()
+        assert free.tire_load.min() >= 0.0
+        assert np.all(free.tire_load[free.lifted] == 0.0)
+        assert np.all(np.isfinite(free.bounce))
+    bound = simulate(table1_vehicle(), harsh, integrator="exact").outputs
+    assert bound.tire_load.min() < 0.0  # the paper's model lets the tire pull
+
+
+def test_the_stepper_reproduces_the_offline_run_step_for_step() -> None:
+    vehicle = table1_vehicle()
+    road = sample_road(one_sided(BUMP), 0.05)
+    run = scenario(road, duration=2.0, integrator="heun")
+    offline = simulate(vehicle, run)
+    stepper = Stepper(RideSystem(vehicle), road, integrator="heun", dt=0.01, speed=25.0)
+    online = np.array([stepper.step().roll for _ in range(200)])
+    np.testing.assert_allclose(online, offline.outputs.roll[1:], rtol=0, atol=1e-15)
+    assert stepper.time == pytest.approx(2.0)
+    assert stepper.distance == pytest.approx(50.0)
+
+
+def test_a_speed_change_takes_effect_at_the_next_step() -> None:
+    stepper = Stepper(RideSystem(table1_vehicle()), TwoTrackRoad(), speed=10.0)
+    stepper.step()
+    stepper.speed = 20.0
+    stepper.step()
+    assert stepper.position == pytest.approx(0.1 + 0.2)
+    with pytest.raises(ModelError, match="speed must be a finite, non-negative"):
+        stepper.speed = -1.0
+    assert stepper.speed == 20.0
+
+
+def test_a_batch_gives_the_same_runs_as_one_at_a_time() -> None:
+    vehicle = table1_vehicle()
+    heights = [0.02, 0.05, 0.1]
+    runs = [scenario(one_sided(Haversine(start_m=5.0, height_m=h, length_m=3.0))) for h in heights]
+    speeds = [10.0, 15.0, 20.0]
+    for integrator in ("exact", "heun"):
+        batch = simulate_batch([vehicle], runs, integrator=integrator, speeds=speeds)
+        assert batch.outputs.roll.shape == (3, 301)
+        for index, run in enumerate(runs):
+            single = simulate(vehicle, run, integrator=integrator, speed=speeds[index])
+            np.testing.assert_allclose(batch.outputs.roll[index], single.outputs.roll, atol=1e-13)
+
+
+def test_a_batch_over_parameter_sets_runs_each_vehicle() -> None:
+    vehicle = table1_vehicle()
+    softer = vehicle.replace(sprung_mass=5000.0)
+    run = scenario(one_sided(BUMP))
+    batch = simulate_batch([vehicle, softer], [run, run])
+    np.testing.assert_allclose(
+        batch.outputs.roll[0], simulate(vehicle, run).outputs.roll, atol=1e-13
+    )
+    np.testing.assert_allclose(
+        batch.outputs.roll[1], simulate(softer, run).outputs.roll, atol=1e-13
+    )
+    assert np.abs(batch.outputs.bounce[0] - batch.outputs.bounce[1]).max() > 1e-4
+
+
+def test_a_duration_that_is_not_a_whole_number_of_steps_is_refused() -> None:
+    with pytest.raises(ModelError, match="not a whole number of steps"):
+        simulate(table1_vehicle(), scenario(TwoTrackRoad(), duration=1.005), dt=0.01)
