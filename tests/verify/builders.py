@@ -1,0 +1,102 @@
+"""Ride logs and CSV files with known signals, written with the package's own log writer."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped, Quaternion
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Imu, JointState
+
+from tractor_ride_ros.log import LogWriter
+from tractor_ride_ros.verify.signals import GRAVITY, WHEELS
+
+
+def quaternion(roll: float, pitch: float) -> Quaternion:
+    """ZYX quaternion of roll and pitch with yaw 0."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    return Quaternion(x=sr * cp, y=cr * sp, z=-sr * sp, w=cr * cp)
+
+
+def specific_force(roll: float, pitch: float, vertical: float) -> tuple[float, float, float]:
+    """Body-frame specific force of a body accelerating ``vertical`` (m/s²) upwards."""
+    # f_world = (0, 0, a + g); body frame = R^T f_world, R = Ry(pitch) Rx(roll).
+    fz = vertical + GRAVITY
+    return (
+        -math.sin(pitch) * fz,
+        math.sin(roll) * math.cos(pitch) * fz,
+        math.cos(roll) * math.cos(pitch) * fz,
+    )
+
+
+def write_ride_log(
+    path: Path,
+    time: np.ndarray,
+    *,
+    roll: np.ndarray,
+    pitch: np.ndarray,
+    vertical: np.ndarray,
+    bounce: np.ndarray | None = None,
+    loads: np.ndarray | None = None,
+    start_ns: int = 1_700_000_000_000_000_000,
+) -> Path:
+    """Write /imu/data, /body_pose and /wheel_states (loads: one row of six per sample)."""
+    bounce = np.zeros_like(time) if bounce is None else bounce
+    loads = np.full((time.size, 6), 16_000.0) if loads is None else loads
+    with LogWriter(path) as writer:
+        imu = writer.add_topic("/imu/data", "sensor_msgs/msg/Imu")
+        pose = writer.add_topic("/body_pose", "geometry_msgs/msg/PoseStamped")
+        wheels = writer.add_topic("/wheel_states", "sensor_msgs/msg/JointState")
+        for k, t in enumerate(time):
+            stamp_ns = start_ns + round(float(t) * 1e9)
+            stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+            orientation = quaternion(float(roll[k]), float(pitch[k]))
+            message = Imu()
+            message.header.stamp = stamp
+            message.header.frame_id = "imu_link"
+            message.orientation = orientation
+            fx, fy, fz = specific_force(float(roll[k]), float(pitch[k]), float(vertical[k]))
+            message.linear_acceleration.x = fx
+            message.linear_acceleration.y = fy
+            message.linear_acceleration.z = fz
+            writer.write(imu, serialize_message(message), stamp_ns)
+            body = PoseStamped()
+            body.header.stamp = stamp
+            body.header.frame_id = "odom"
+            body.pose.position.z = float(bounce[k])
+            body.pose.orientation = orientation
+            writer.write(pose, serialize_message(body), stamp_ns)
+            joints = JointState()
+            joints.header.stamp = stamp
+            joints.name = list(WHEELS)
+            joints.position = [0.0] * 6
+            joints.velocity = [0.0] * 6
+            joints.effort = [float(value) for value in loads[k]]
+            writer.write(wheels, serialize_message(joints), stamp_ns)
+    return path
+
+
+def write_csv(path: Path, columns: dict[str, np.ndarray]) -> Path:
+    """Write a CSV file with a header row and one column per entry."""
+    names = list(columns)
+    rows = np.column_stack([columns[name] for name in names])
+    lines = [",".join(names)] + [",".join(f"{value:.10g}" for value in row) for row in rows]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def bump_response(
+    time: np.ndarray, scale: float = 1.0, delay: float = 0.0
+) -> dict[str, np.ndarray]:
+    """Decaying oscillations like a bump response: roll, pitch (rad) and vertical (m/s²)."""
+    t = np.clip(time - 1.6 - delay, 0.0, None)
+    envelope = np.where(time >= 1.6 + delay, np.exp(-1.2 * t), 0.0)
+    return {
+        "roll": scale * 0.06 * envelope * np.sin(2 * np.pi * 1.1 * t),
+        "pitch": scale * 0.015 * envelope * np.sin(2 * np.pi * 1.8 * t),
+        "vertical_acceleration": scale * 11.5 * envelope * np.sin(2 * np.pi * 2.5 * t),
+    }

@@ -1,0 +1,69 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests.verify.builders import write_ride_log
+from tractor_ride_ros.verify.errors import VerifyError
+from tractor_ride_ros.verify.mcap_input import read_mcap_signals
+from tractor_ride_ros.verify.signals import SIGNALS
+
+
+def _log(tmp_path, name="run.mcap"):
+    t = np.arange(0.0, 2.0, 0.01)
+    roll = 0.2 * np.sin(2 * np.pi * t)
+    pitch = -0.05 * np.cos(2 * np.pi * 0.5 * t)
+    vertical = 3.0 * np.sin(2 * np.pi * 2 * t)
+    bounce = 0.02 * np.sin(t)
+    loads = np.column_stack([16_000.0 + 1000.0 * k * np.sin(t) for k in range(6)])
+    path = write_ride_log(
+        tmp_path / name, t, roll=roll, pitch=pitch, vertical=vertical, bounce=bounce, loads=loads
+    )
+    return path, t, roll, pitch, vertical, bounce, loads
+
+
+def test_roll_pitch_and_vertical_acceleration_come_back_from_a_log(tmp_path):
+    path, t, roll, pitch, vertical, *_ = _log(tmp_path)
+    series = read_mcap_signals(path, ["roll", "pitch", "vertical_acceleration"])
+    np.testing.assert_allclose(series["roll"].time, t, atol=1e-9)
+    np.testing.assert_allclose(series["roll"].values, roll, atol=1e-12)
+    np.testing.assert_allclose(series["pitch"].values, pitch, atol=1e-12)
+    # The rolled, pitched body's specific force includes gravity, which must be removed.
+    np.testing.assert_allclose(series["vertical_acceleration"].values, vertical, atol=1e-9)
+
+
+def test_bounce_tire_loads_and_load_transfer_ratios_come_back_from_a_log(tmp_path):
+    path, _, _, _, _, bounce, loads = _log(tmp_path)
+    names = ["bounce", "tire_load_axle2_right", "ltr_axle1", "ltr"]
+    series = read_mcap_signals(path, names)
+    np.testing.assert_allclose(series["bounce"].values, bounce, atol=1e-12)
+    np.testing.assert_allclose(series["tire_load_axle2_right"].values, loads[:, 3])
+    left, right = loads[:, 0::2], loads[:, 1::2]
+    ltr1 = (right[:, 0] - left[:, 0]) / (right[:, 0] + left[:, 0])
+    np.testing.assert_allclose(series["ltr_axle1"].values, ltr1)
+    ltr = (right.sum(axis=1) - left.sum(axis=1)) / loads.sum(axis=1)
+    np.testing.assert_allclose(series["ltr"].values, ltr)
+
+
+def test_every_catalogued_signal_can_be_read_from_a_log(tmp_path):
+    path, *_ = _log(tmp_path)
+    series = read_mcap_signals(path, list(SIGNALS))
+    assert set(series) == set(SIGNALS)
+    assert all(item.values.size == 200 for item in series.values())
+
+
+def test_a_log_without_the_needed_topic_names_the_signal_and_topic(tmp_path):
+    from tractor_ride_ros.log import LogWriter
+
+    path = tmp_path / "empty.mcap"
+    with LogWriter(path) as writer:
+        writer.add_topic("/imu/data", "sensor_msgs/msg/Imu")
+    with pytest.raises(VerifyError, match=r"empty.mcap: signal 'roll' needs topic /imu/data"):
+        read_mcap_signals(path, ["roll"])
+
+
+def test_a_file_that_is_not_mcap_is_refused_naming_it(tmp_path):
+    path = tmp_path / "fake.mcap"
+    path.write_bytes(b"not an mcap file at all")
+    with pytest.raises(VerifyError, match=r"fake\.mcap"):
+        read_mcap_signals(path, ["roll"])

@@ -1,0 +1,53 @@
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from tractor_ride_ros.verify.alignment import align
+from tractor_ride_ros.verify.metrics import Verification, signal_metrics
+from tractor_ride_ros.verify.report import format_markdown, format_table, write_json
+from tractor_ride_ros.verify.signals import TimeSeries
+
+
+def _verification(reference_values, candidate_values, name="pitch"):
+    t = np.arange(0.0, 2.0, 0.01)
+    pair = align(
+        TimeSeries(name, t, reference_values(t), "ref.csv"),
+        TimeSeries(name, t, candidate_values(t), "cand.mcap"),
+    )
+    return Verification("ref.csv", "cand.mcap", 5.0, None, 0.0, None, [signal_metrics(pair)])
+
+
+def test_the_table_follows_table_2_and_shows_angles_in_degrees():
+    verification = _verification(
+        lambda t: 0.01 * np.sin(np.pi * t), lambda t: 0.0098 * np.sin(np.pi * t)
+    )
+    lines = format_table(verification).splitlines()
+    assert lines[0].split("  ")[0] == "Tractor Responses"
+    row = lines[2].split()
+    assert row[:3] == ["Pitch", "angle", "deg"]
+    assert float(row[3]) == pytest.approx(np.degrees(0.01) / np.sqrt(2), rel=1e-4)
+    assert "2.00" in lines[2]
+    assert lines[-1].startswith("Verdict: PASS")
+
+
+def test_a_zero_reference_is_reported_as_undefined_and_null_in_json(tmp_path):
+    verification = _verification(lambda t: 0.0 * t, lambda t: 0.001 + 0.0 * t, name="bounce")
+    assert "undefined" in format_table(verification)
+    assert "Verdict: FAIL" in format_table(verification)
+    out = tmp_path / "r.json"
+    write_json(verification, out)
+    signal = json.loads(out.read_text())["signals"][0]
+    assert signal["percentage_difference_percent"] is None
+    assert signal["passed"] is False
+    assert "rms_reference_deg" not in signal
+
+
+def test_the_markdown_report_has_the_table_without_plot_links_when_no_plots():
+    verification = _verification(np.sin, np.sin)
+    text = format_markdown(verification)
+    assert "| Pitch angle | deg |" in text
+    assert "**Verdict: PASS**" in text
+    assert "](" not in text

@@ -1,0 +1,235 @@
+"""Reference or candidate signals from a CSV file with a header row, such as a TruckSim export.
+
+A :class:`ColumnMapping` says which column holds each signal (default: a column named like the
+signal, and ``time`` for the time) and how to scale it into SI units: a unit name (``deg``,
+``g``, ``kN``, ``ms`` ...) checked against the signal's dimension, or a plain numeric factor
+(which may be negative, to flip a sign convention). Times are used as written, after scaling.
+A load transfer ratio without its own column is computed from the six tire-load columns.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from tractor_ride_ros.model.config import load_yaml
+from tractor_ride_ros.model.errors import ConfigError
+from tractor_ride_ros.verify.errors import VerifyError
+from tractor_ride_ros.verify.signals import (
+    GRAVITY,
+    SIGNALS,
+    TimeSeries,
+    is_ltr,
+    load_transfer_ratio,
+    tire_loads_needed,
+)
+
+TIME = "time"
+
+UNITS: dict[str, tuple[str, float]] = {
+    "rad": ("angle", 1.0),
+    "deg": ("angle", math.pi / 180.0),
+    "m/s^2": ("acceleration", 1.0),
+    "m/s2": ("acceleration", 1.0),
+    "g": ("acceleration", GRAVITY),
+    "m": ("length", 1.0),
+    "cm": ("length", 1e-2),
+    "mm": ("length", 1e-3),
+    "N": ("force", 1.0),
+    "kN": ("force", 1e3),
+    "1": ("ratio", 1.0),
+    "%": ("ratio", 1e-2),
+    "s": ("time", 1.0),
+    "ms": ("time", 1e-3),
+}
+"""Unit names accepted in a mapping: dimension and factor into SI."""
+
+
+@dataclass(frozen=True)
+class ColumnMapping:
+    """Column name (``columns``) and SI factor (``scales``) per signal name or ``time``."""
+
+    columns: Mapping[str, str] = field(default_factory=dict)
+    scales: Mapping[str, float] = field(default_factory=dict)
+
+    def column(self, key: str) -> str:
+        """Return the column holding ``key``; by default the key itself."""
+        return self.columns.get(key, key)
+
+    def scale(self, key: str) -> float:
+        """Return the factor into SI for ``key``; by default 1."""
+        return self.scales.get(key, 1.0)
+
+
+def _check_key(key: str, where: str) -> None:
+    if key != TIME and key not in SIGNALS:
+        raise VerifyError(
+            f"{where}: unknown key {key!r}; expected 'time' or one of {list(SIGNALS)}"
+        )
+
+
+def _pairs(text: str, where: str) -> dict[str, str]:
+    pairs: dict[str, str] = {}
+    for item in (part.strip() for part in text.split(",")):
+        if not item:
+            continue
+        key, sep, value = (part.strip() for part in item.partition("="))
+        if not sep or not key or not value:
+            raise VerifyError(f"{where}: {item!r} is not of the form NAME=VALUE")
+        _check_key(key, where)
+        if key in pairs:
+            raise VerifyError(f"{where}: {key!r} is given twice")
+        pairs[key] = value
+    return pairs
+
+
+def unit_scale(key: str, unit: str, where: str) -> float:
+    """Return the SI factor of ``unit`` (a unit name or a number) for ``key`` (signal or time)."""
+    _check_key(key, where)
+    dimension = "time" if key == TIME else SIGNALS[key].dimension
+    if unit in UNITS:
+        unit_dimension, factor = UNITS[unit]
+        if unit_dimension != dimension:
+            raise VerifyError(
+                f"{where}: unit {unit!r} is a {unit_dimension}, {key!r} is a {dimension}"
+            )
+        return factor
+    try:
+        factor = float(unit)
+    except ValueError:
+        known = [name for name, (dim, _) in UNITS.items() if dim == dimension]
+        raise VerifyError(
+            f"{where}: unknown unit {unit!r} for {key!r}; use one of {known} or a number"
+        ) from None
+    if not math.isfinite(factor) or factor == 0.0:
+        raise VerifyError(f"{where}: factor for {key!r} must be finite and non-zero, got {unit}")
+    return factor
+
+
+def parse_mapping(columns: str = "", units: str = "", where: str = "mapping") -> ColumnMapping:
+    """Parse a mapping from ``'time=Time,roll=Roll_deg'`` and ``'roll=deg,time=ms'`` text."""
+    unit_texts = _pairs(units, f"{where} units")
+    scales = {key: unit_scale(key, unit, f"{where} units") for key, unit in unit_texts.items()}
+    return ColumnMapping(_pairs(columns, f"{where} columns"), scales)
+
+
+def load_mapping(path: str | Path) -> ColumnMapping:
+    """Read a mapping from a YAML file with optional mappings ``columns:`` and ``units:``.
+
+    Example::
+
+        columns: {time: Time, roll: Roll_deg, vertical_acceleration: AAz}
+        units: {roll: deg, vertical_acceleration: g}
+    """
+    try:
+        root = load_yaml(path)
+        root.only(("columns", "units"))
+        columns = root.section("columns", {})
+        units = root.section("units", {})
+        names = {str(key): columns.string(str(key)) for key in columns.data}
+        unit_texts = {str(key): str(units.data[key]) for key in units.data}
+    except ConfigError as error:
+        raise VerifyError(str(error)) from error
+    for key in names:
+        _check_key(key, columns.where())
+    scales = {key: unit_scale(key, text, units.where(key)) for key, text in unit_texts.items()}
+    return ColumnMapping(names, scales)
+
+
+def _direct_names(names: Iterable[str], header: set[str], mapping: ColumnMapping) -> list[str]:
+    """Signals read from columns: the requested ones, or the tire loads behind a missing LTR."""
+    direct: list[str] = []
+    for name in names:
+        wanted = [name]
+        if is_ltr(name) and mapping.column(name) not in header and name not in mapping.columns:
+            wanted = tire_loads_needed(name)
+        direct.extend(item for item in wanted if item not in direct)
+    return direct
+
+
+def read_csv_signals(
+    path: str | Path, names: Iterable[str], mapping: ColumnMapping | None = None
+) -> dict[str, TimeSeries]:
+    """Read signals ``names`` from the CSV file ``path`` into SI time series."""
+    path = Path(path)
+    mapping = mapping or ColumnMapping()
+    names = list(names)
+    try:
+        with path.open(newline="", encoding="utf-8") as stream:
+            rows = csv.reader(stream)
+            header = [cell.strip() for cell in next(rows, [])]
+            if not any(header):
+                raise VerifyError(f"{path}: empty file, expected a header row")
+            direct = _direct_names(names, set(header), mapping)
+            keys = [TIME, *direct]
+            indices = []
+            for key in keys:
+                column = mapping.column(key)
+                if column not in header:
+                    what = "the time" if key == TIME else f"signal {key!r}"
+                    shown = ", ".join(repr(name) for name in header[:20])
+                    raise VerifyError(
+                        f"{path}: line 1: no column {column!r} for {what}; columns: {shown}"
+                    )
+                indices.append(header.index(column))
+            data = _read_rows(path, rows, keys, indices, [mapping.column(k) for k in keys])
+    except FileNotFoundError:
+        raise VerifyError(f"{path}: no such file") from None
+    except UnicodeDecodeError:
+        raise VerifyError(f"{path}: not a CSV text file (not UTF-8 text)") from None
+    except csv.Error as error:
+        raise VerifyError(f"{path}: not a valid CSV file: {error}") from None
+    except OSError as error:
+        raise VerifyError(f"{path}: cannot read: {error.strerror or error}") from None
+    if data.shape[0] == 0:
+        raise VerifyError(f"{path}: no data rows after the header")
+    scales = np.array([mapping.scale(key) for key in keys])
+    data *= scales
+    time = data[:, 0]
+    columns = {key: data[:, i + 1] for i, key in enumerate(direct)}
+    series = {}
+    for name in names:
+        if name in columns:
+            values = columns[name]
+        else:
+            loads = {
+                key.removeprefix("tire_load_"): columns[key] for key in tire_loads_needed(name)
+            }
+            values = load_transfer_ratio(name, loads)
+        series[name] = TimeSeries(name, time, np.ascontiguousarray(values), str(path))
+    return series
+
+
+def _read_rows(
+    path: Path,
+    rows: Iterable[list[str]],
+    keys: list[str],
+    indices: list[int],
+    columns: list[str],
+) -> np.ndarray:
+    values: list[list[float]] = []
+    line = 1
+    for line, row in enumerate(rows, start=2):
+        if not any(cell.strip() for cell in row):
+            continue
+        record = []
+        for index, column in zip(indices, columns, strict=True):
+            if index >= len(row):
+                raise VerifyError(
+                    f"{path}: line {line}: column {column!r} missing "
+                    f"(the row has {len(row)} fields)"
+                )
+            text = row[index].strip()
+            try:
+                record.append(float(text))
+            except ValueError:
+                raise VerifyError(
+                    f"{path}: line {line}: column {column!r}: {text!r} is not a number"
+                ) from None
+        values.append(record)
+    return np.array(values, dtype=np.float64).reshape(-1, len(keys))
