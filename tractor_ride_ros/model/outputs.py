@@ -58,25 +58,123 @@ class RideOutputs:
         )
 
 
-def tire_load_linear(system: RideSystem, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Tire loads ``Fstatic + Kt (zr − zu) + Ct (żr − żu)`` before any lift-off clipping (N)."""
-    n_dof, n_wheels = system.n_dof, system.n_wheels
-    kt = np.diag(system.input_stiffness[BODY_DOF:])
-    ct = np.diag(system.input_damping[BODY_DOF:])
-    zu, zu_rate = x[..., BODY_DOF:n_dof], x[..., n_dof + BODY_DOF :]
-    zr, zr_rate = u[..., :n_wheels], u[..., n_wheels:]
-    return system.static_tire_load + kt * (zr - zu) + ct * (zr_rate - zu_rate)
+class OutputMap:
+    """The output equation ``y = C x + D u + y0`` of one vehicle, built once and applied often.
+
+    Everything but the IMU's rotation into the body frame and the load transfer ratios is linear
+    in the state and the road input, so one matrix product gives it all; lift-off adds, where a
+    tire would pull, the force that cancels the pull (``max(0, −Fz)``) through the matrix ``E``.
+    Accelerations come from the equations of motion, so they hold at the instant of the state.
+    """
+
+    def __init__(
+        self,
+        system: RideSystem,
+        *,
+        imu_point: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        tire_liftoff: bool = False,
+    ) -> None:
+        self.system = system
+        self.tire_liftoff = tire_liftoff
+        n_dof, n_states, n_wheels = system.n_dof, system.n_states, system.n_wheels
+        state = np.eye(n_states)
+        road = np.zeros((n_states, 2 * n_wheels))
+        acceleration_x, acceleration_u = system.a[n_dof:], system.b[n_dof:]
+        acceleration_f = system.b_wheel_force[n_dof:]
+        px, py, pz = imu_point
+        # Linearized acceleration of the IMU point in the world frame (gravity added later).
+        imu = np.array([[0.0, 0.0, pz], [0.0, -pz, 0.0], [1.0, py, -px]])
+        kt = np.diag(system.input_stiffness[BODY_DOF:])
+        ct = np.diag(system.input_damping[BODY_DOF:])
+        wheels = state[BODY_DOF:n_dof]
+        wheel_rates = state[n_dof + BODY_DOF :]
+        rows_x = {
+            "q": state[:n_dof],
+            "q_rate": state[n_dof:],
+            "q_acc": acceleration_x,
+            "imu_world": imu @ acceleration_x[:BODY_DOF],
+            "road": road.T,
+            "deflection": wheels - system.body_to_wheel @ state[:BODY_DOF],
+            "tire_load": -(kt[:, None] * wheels + ct[:, None] * wheel_rates),
+        }
+        eye_u = np.eye(2 * n_wheels)
+        rows_u = {
+            "q": np.zeros((n_dof, 2 * n_wheels)),
+            "q_rate": np.zeros((n_dof, 2 * n_wheels)),
+            "q_acc": acceleration_u,
+            "imu_world": imu @ acceleration_u[:BODY_DOF],
+            "road": eye_u,
+            "deflection": np.zeros((n_wheels, 2 * n_wheels)),
+            "tire_load": np.hstack([np.diag(kt), np.diag(ct)]),
+        }
+        self.slices: dict[str, slice] = {}
+        start = 0
+        for name, rows in rows_x.items():
+            self.slices[name] = slice(start, start + rows.shape[0])
+            start += rows.shape[0]
+        self.c_t = np.vstack(list(rows_x.values())).T
+        self.d_t = np.vstack(list(rows_u.values())).T
+        self.offset = np.zeros(start)
+        self.offset[self.slices["imu_world"].stop - 1] = system.vehicle.gravity
+        self.offset[self.slices["tire_load"]] = system.static_tire_load
+        lift = np.zeros((start, n_wheels))
+        lift[self.slices["q_acc"]] = acceleration_f
+        lift[self.slices["imu_world"]] = imu @ acceleration_f[:BODY_DOF]
+        lift[self.slices["tire_load"]] = np.eye(n_wheels)
+        self.e_t = lift.T
+
+    def tire_load_linear(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Tire loads ``Fstatic + Kt (zr − zu) + Ct (żr − żu)`` before lift-off clipping (N)."""
+        rows = self.slices["tire_load"]
+        return x @ self.c_t[:, rows] + u @ self.d_t[:, rows] + self.offset[rows]
+
+    def __call__(self, x: np.ndarray, u: np.ndarray) -> RideOutputs:
+        """Outputs for states ``x (..., n_states)`` and road input ``u (..., 2 n_wheels)``."""
+        y = x @ self.c_t + u @ self.d_t + self.offset
+        if self.tire_liftoff:
+            y = y + np.maximum(0.0, -y[..., self.slices["tire_load"]]) @ self.e_t
+        part = {name: y[..., rows] for name, rows in self.slices.items()}
+        q, q_rate, q_acc, road, load = (
+            part["q"],
+            part["q_rate"],
+            part["q_acc"],
+            part["road"],
+            part["tire_load"],
+        )
+        n_wheels = self.system.n_wheels
+        ltr_axle, ltr = load_transfer_ratios(load)
+        return RideOutputs(
+            bounce=q[..., 0],
+            roll=q[..., 1],
+            pitch=q[..., 2],
+            bounce_rate=q_rate[..., 0],
+            roll_rate=q_rate[..., 1],
+            pitch_rate=q_rate[..., 2],
+            vertical_acceleration=q_acc[..., 0],
+            roll_acceleration=q_acc[..., 1],
+            pitch_acceleration=q_acc[..., 2],
+            imu_specific_force=_world_to_body(part["imu_world"], q[..., 1], q[..., 2]),
+            wheel_position=q[..., BODY_DOF:],
+            wheel_velocity=q_rate[..., BODY_DOF:],
+            road_elevation=road[..., :n_wheels],
+            road_velocity=road[..., n_wheels:],
+            suspension_deflection=part["deflection"],
+            tire_load=load,
+            lifted=load <= 0.0,
+            load_transfer_ratio_axle=ltr_axle,
+            load_transfer_ratio=ltr,
+        )
 
 
 class LiftoffForce:
     """Upward force that cancels a tire's pull on the road: ``max(0, −Fz_linear)`` per wheel."""
 
     def __init__(self, system: RideSystem) -> None:
-        self.system = system
+        self._outputs = OutputMap(system)
 
     def __call__(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Correction force (N) for states ``x`` and road input ``u``."""
-        return np.maximum(0.0, -tire_load_linear(self.system, x, u))
+        return np.maximum(0.0, -self._outputs.tire_load_linear(x, u))
 
 
 def compute_outputs(
@@ -89,53 +187,9 @@ def compute_outputs(
 ) -> RideOutputs:
     """Outputs for states ``x (..., n_states)`` and road input ``u (..., 2 n_wheels)``.
 
-    Accelerations come from the equations of motion (with the lift-off force when enabled), so
-    they hold at the instant of the state, not as a finite difference.
+    Builds an :class:`OutputMap` for the call; code that computes outputs repeatedly keeps one.
     """
-    n_dof, n_wheels = system.n_dof, system.n_wheels
-    load = tire_load_linear(system, x, u)
-    rate = system.derivative(x, u)
-    if tire_liftoff:
-        correction = np.maximum(0.0, -load)
-        rate = rate + correction @ system.b_wheel_force.T
-        load = load + correction
-    q, q_rate, q_acc = x[..., :n_dof], x[..., n_dof:], rate[..., n_dof:]
-    body_points = q[..., :BODY_DOF] @ system.body_to_wheel.T
-    roll, pitch = q[..., 1], q[..., 2]
-    px, py, pz = imu_point
-    # Linearized acceleration of the IMU point in the world frame, then rotated into the body
-    # frame with the full roll/pitch rotation R = Ry(pitch) Rx(roll): f = Rᵀ (a + g ẑ).
-    world = np.stack(
-        [
-            pz * q_acc[..., 2],
-            -pz * q_acc[..., 1],
-            q_acc[..., 0] - px * q_acc[..., 2] + py * q_acc[..., 1] + system.vehicle.gravity,
-        ],
-        axis=-1,
-    )
-    specific_force = _world_to_body(world, roll, pitch)
-    ltr_axle, ltr = load_transfer_ratios(load)
-    return RideOutputs(
-        bounce=q[..., 0],
-        roll=roll,
-        pitch=pitch,
-        bounce_rate=q_rate[..., 0],
-        roll_rate=q_rate[..., 1],
-        pitch_rate=q_rate[..., 2],
-        vertical_acceleration=q_acc[..., 0],
-        roll_acceleration=q_acc[..., 1],
-        pitch_acceleration=q_acc[..., 2],
-        imu_specific_force=specific_force,
-        wheel_position=q[..., BODY_DOF:],
-        wheel_velocity=q_rate[..., BODY_DOF:],
-        road_elevation=u[..., :n_wheels],
-        road_velocity=u[..., n_wheels:],
-        suspension_deflection=q[..., BODY_DOF:] - body_points,
-        tire_load=load,
-        lifted=load <= 0.0,
-        load_transfer_ratio_axle=ltr_axle,
-        load_transfer_ratio=ltr,
-    )
+    return OutputMap(system, imu_point=imu_point, tire_liftoff=tire_liftoff)(x, u)
 
 
 def load_transfer_ratios(tire_load: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

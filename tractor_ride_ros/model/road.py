@@ -87,6 +87,7 @@ class SampledRoad:
     x: np.ndarray
     z_left: np.ndarray
     z_right: np.ndarray
+    _slopes: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         x = _checked_array("x", self.x)
@@ -103,6 +104,12 @@ class SampledRoad:
             if z.size != x.size:
                 raise RoadError(f"{name} must have the same length as x ({x.size}), got {z.size}")
             object.__setattr__(self, name, z)
+        tracks = np.column_stack((self.z_left, self.z_right))
+        segment_slopes = np.diff(tracks, axis=0) / np.diff(x)[:, None]
+        # Padded with the level road beyond each end, indexed by searchsorted(x, ., "right").
+        padded = np.vstack((np.zeros((1, 2)), segment_slopes, np.zeros((1, 2))))
+        padded.setflags(write=False)
+        object.__setattr__(self, "_slopes", padded)
 
     @classmethod
     def from_rows(cls, rows: np.ndarray, *, source: str = "road") -> SampledRoad:
@@ -140,14 +147,8 @@ class SampledRoad:
 
     def slope(self, x: np.ndarray) -> np.ndarray:
         """Slope of the segment that holds x (the right one at a sample); 0 beyond the ends."""
-        x = np.asarray(x, dtype=np.float64)
-        return np.stack(
-            (
-                _piecewise_slope(x, self.x, self.z_left),
-                _piecewise_slope(x, self.x, self.z_right),
-            ),
-            axis=-1,
-        )
+        index = np.searchsorted(self.x, np.asarray(x, dtype=np.float64), side="right")
+        return self._slopes[index]
 
 
 class TrackShape(Protocol):

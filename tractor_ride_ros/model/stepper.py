@@ -13,7 +13,7 @@ import numpy as np
 
 from tractor_ride_ros.model.errors import ModelError
 from tractor_ride_ros.model.integrators import make_integrator
-from tractor_ride_ros.model.outputs import LiftoffForce, RideOutputs, compute_outputs
+from tractor_ride_ros.model.outputs import LiftoffForce, OutputMap, RideOutputs
 from tractor_ride_ros.model.road import RoadProfile
 from tractor_ride_ros.model.road_input import WheelRoad
 from tractor_ride_ros.model.system import RideSystem
@@ -50,6 +50,7 @@ class Stepper:
         self.imu_point = imu_point
         self.tire_liftoff = tire_liftoff
         self._wheel_force = LiftoffForce(system) if tire_liftoff else None
+        self._output_map = OutputMap(system, imu_point=imu_point, tire_liftoff=tire_liftoff)
         self._wheel_road = WheelRoad(system.vehicle)
         self.start_position = float(start_position)
         self.position = self.start_position
@@ -95,9 +96,7 @@ class Stepper:
         return self._outputs(end)
 
     def _outputs(self, u: np.ndarray) -> RideOutputs:
-        out = compute_outputs(
-            self.system, self.state, u, imu_point=self.imu_point, tire_liftoff=self.tire_liftoff
-        )
+        out = self._output_map(self.state, u)
         if not np.all(np.isfinite(self.state)):
             raise ModelError(f"state became non-finite at step {self.k} (t = {self.time:.3f} s)")
         return out
