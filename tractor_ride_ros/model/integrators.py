@@ -165,11 +165,11 @@ class Exact(Integrator):
         n_wheels = system.n_wheels
         elevation_input = system.b[:, :n_wheels]
         velocity_input = system.b[:, n_wheels:]
-        self.phi, g1_elevation, g2_elevation = self._hold_integrals(elevation_input, ramp=True)
+        self.phi, g1_elevation, g2_elevation = self._hold_integrals(elevation_input)
         self.gamma_start = g1_elevation  # multiplies zr_k
         change = g2_elevation
         if np.any(velocity_input):  # tire damping: żr is the hold's slope
-            change = change + self._hold_integrals(velocity_input, ramp=False)[1]
+            change = change + self._hold_integrals(velocity_input)[1]
         self.gamma_change = change / self.dt  # multiplies zr_{k+1} - zr_k
         self._gamma_force: np.ndarray | None = None
 
@@ -177,21 +177,18 @@ class Exact(Integrator):
     def gamma_force(self) -> np.ndarray:
         """Response to a wheel force held over the step (built on first use: lift-off only)."""
         if self._gamma_force is None:
-            self._gamma_force = self._hold_integrals(self.system.b_wheel_force, ramp=False)[1]
+            self._gamma_force = self._hold_integrals(self.system.b_wheel_force)[1]
         return self._gamma_force
 
-    def _hold_integrals(self, inputs: np.ndarray, *, ramp: bool) -> tuple[np.ndarray, ...]:
-        """``Φ``, ``Γ1`` and (with ``ramp``) ``Γ2`` for ``inputs`` from one augmented expm."""
+    def _hold_integrals(self, inputs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``Φ``, ``Γ1`` (held input) and ``Γ2`` (ramp) for ``inputs``, from one expm."""
         n, m = self.system.n_states, inputs.shape[1]
-        size = n + (2 * m if ramp else m)
-        block = np.zeros((size, size))
+        block = np.zeros((n + 2 * m, n + 2 * m))
         block[:n, :n] = self.system.a
         block[:n, n : n + m] = inputs
-        if ramp:
-            block[n : n + m, n + m :] = np.eye(m)
+        block[n : n + m, n + m :] = np.eye(m)
         expm = scipy.linalg.expm(block * self.dt)
-        integrals = (expm[:n, :n], expm[:n, n : n + m])
-        return (*integrals, expm[:n, n + m :]) if ramp else integrals
+        return expm[:n, :n], expm[:n, n : n + m], expm[:n, n + m :]
 
     def forcing(self, zr_start: np.ndarray, zr_end: np.ndarray) -> np.ndarray:
         """Road contribution to ``x_{k+1}`` for elevations at the ends of the step(s)."""
@@ -219,9 +216,9 @@ class Exact(Integrator):
             [x0[..., None, :], self.forcing(zr[..., :-1, :], zr[..., 1:, :])], axis=-2
         )
         if math.prod(terms.shape[:-2]) == 1:
-            run = terms.reshape(terms.shape[-2:])
+            run = terms.reshape(-1, terms.shape[-1])
             power, shift = self.phi, 1
-            while shift < run.shape[0]:
+            while shift < len(run):
                 run[shift:] += run[:-shift] @ power.T
                 power, shift = power @ power, 2 * shift
             return run.reshape(terms.shape)
