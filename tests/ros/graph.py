@@ -1,0 +1,81 @@
+"""Isolated ROS graphs for tests: one DDS domain per test, discovery kept on this host.
+
+Each test that starts nodes takes a :class:`RosGraph` (fixture ``ros_graph``): its ``env`` has a
+``ROS_DOMAIN_ID`` no other test of this run uses, ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``
+and a ``ROS_LOG_DIR`` inside the test's temporary folder. Child processes get that environment
+(the rest of the parent's passes through unchanged: the rclpy wheels need ``LD_LIBRARY_PATH``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+_DOMAINS_PER_WORKER = 40
+_counter = itertools.count()
+
+
+def next_domain_id() -> int:
+    """A domain id in 0–101 that no other test of this pytest run (and xdist worker) uses."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    index = int(worker[2:]) if worker[2:].isdigit() else 0
+    return 1 + (index % 2) * 50 + next(_counter) % _DOMAINS_PER_WORKER
+
+
+class RosGraph:
+    """Environment and child processes of one test's private ROS graph."""
+
+    def __init__(self, tmp_path: Path) -> None:
+        self.domain_id = next_domain_id()
+        log_dir = tmp_path / "ros_log"
+        log_dir.mkdir(exist_ok=True)
+        self.env = dict(os.environ)
+        self.env.update(
+            ROS_DOMAIN_ID=str(self.domain_id),
+            ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+            ROS_LOG_DIR=str(log_dir),
+            PYTHONUNBUFFERED="1",
+        )
+        self.processes: list[subprocess.Popen[str]] = []
+
+    def apply(self) -> None:
+        """Use this graph's settings in the test process itself (before ``rclpy.init``)."""
+        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR"):
+            os.environ[key] = self.env[key]
+
+    def start(self, args: Sequence[str], **kwargs: object) -> subprocess.Popen[str]:
+        """Start ``args`` (an executable name or a path and its arguments) in this graph."""
+        process = subprocess.Popen(
+            list(args),
+            env=self.env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            **kwargs,  # type: ignore[arg-type]
+        )
+        self.processes.append(process)
+        return process
+
+    def start_module(self, module: str, *args: str) -> subprocess.Popen[str]:
+        """Start ``python -m module args`` with this interpreter."""
+        return self.start([sys.executable, "-m", module, *args])
+
+    def stop_all(self, timeout: float = 10.0) -> None:
+        """SIGINT every process still running, then kill what does not stop in time."""
+        for process in self.processes:
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + timeout
+        for process in self.processes:
+            remaining = max(0.1, deadline - time.monotonic())
+            try:
+                process.communicate(timeout=remaining)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.communicate()

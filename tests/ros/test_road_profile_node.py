@@ -1,0 +1,116 @@
+from __future__ import annotations
+
+import signal
+import sys
+from pathlib import Path
+
+import numpy as np
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from std_msgs.msg import Float64MultiArray
+
+from tests.ros.graph import RosGraph
+from tests.ros.probe import Probe, probe
+from tractor_ride_ros.model import SampledRoad, default_config_dir, load_scenario
+from tractor_ride_ros.model.iso8608 import iso8608_road
+from tractor_ride_ros.ros.road_message import ROAD_QOS, road_from_message
+
+EXECUTABLE = str(Path(sys.executable).parent / "road_profile_node")
+LIMITS = {"max_samples": 1_000_000, "max_abs_elevation": 10.0}
+
+
+def _receive(probe_: Probe, timeout: float = 10.0) -> list[SampledRoad]:
+    """Subscribe to road_profile now and collect the decoded roads received within timeout."""
+    roads: list[SampledRoad] = []
+    probe_.node.create_subscription(
+        Float64MultiArray,
+        "road_profile",
+        lambda msg: roads.append(road_from_message(msg, **LIMITS)),
+        ROAD_QOS,
+    )
+    probe_.spin_until(lambda: bool(roads), timeout)
+    return roads
+
+
+def test_the_node_publishes_the_paper_scenario_road_to_early_and_late_subscribers(
+    ros_graph: RosGraph,
+) -> None:
+    expected = load_scenario(default_config_dir() / "scenarios" / "paper_bump.yaml").sampled_road()
+    node = ros_graph.start([EXECUTABLE])
+    with probe(ros_graph) as listener:
+        first = _receive(listener)
+        assert first, "no road_profile message within 10 s"
+        np.testing.assert_array_equal(first[0].to_rows(), expected.to_rows())
+        late = _receive(listener)
+        assert late, "a late subscriber did not get the latched road"
+        np.testing.assert_array_equal(late[0].to_rows(), expected.to_rows())
+    node.send_signal(signal.SIGINT)
+    _, stderr = node.communicate(timeout=10)
+    assert node.returncode == 0
+    assert "Traceback" not in stderr
+
+
+def test_an_iso8608_road_is_generated_from_the_parameters_and_republished_on_change(
+    ros_graph: RosGraph,
+) -> None:
+    args = ["-p", "iso_class:=C", "-p", "iso_length:=50.0", "-p", "iso_seed:=3"]
+    ros_graph.start([EXECUTABLE, "--ros-args", *args])
+    with probe(ros_graph) as listener:
+        roads = _receive(listener)
+        assert roads, "no road_profile message within 10 s"
+        expected = iso8608_road("C", length_m=50.0, spacing_m=0.05, seed=3)
+        np.testing.assert_array_equal(roads[0].to_rows(), expected.to_rows())
+
+        client = listener.node.create_client(SetParameters, "road_profile_node/set_parameters")
+        assert client.wait_for_service(timeout_sec=10.0)
+        seed = Parameter(
+            name="iso_seed",
+            value=ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=4),
+        )
+        future = client.call_async(SetParameters.Request(parameters=[seed]))
+        assert listener.spin_until(lambda: future.done() and len(roads) > 1, 10.0)
+        assert future.result() is not None
+        assert future.result().results[0].successful
+        changed = iso8608_road("C", length_m=50.0, spacing_m=0.05, seed=4)
+        np.testing.assert_array_equal(roads[-1].to_rows(), changed.to_rows())
+
+
+def test_a_refused_parameter_change_names_the_reason_and_keeps_the_road(
+    ros_graph: RosGraph,
+) -> None:
+    ros_graph.start([EXECUTABLE])
+    with probe(ros_graph) as listener:
+        roads = _receive(listener)
+        assert roads
+        client = listener.node.create_client(SetParameters, "road_profile_node/set_parameters")
+        assert client.wait_for_service(timeout_sec=10.0)
+        bad = Parameter(
+            name="iso_class",
+            value=ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="Z"),
+        )
+        future = client.call_async(SetParameters.Request(parameters=[bad]))
+        assert listener.spin_until(future.done, 10.0)
+        result = future.result().results[0]
+        assert not result.successful
+        assert "unknown ISO 8608 class 'Z'" in result.reason
+        assert len(roads) == 1
+
+
+def test_a_missing_csv_file_stops_the_node_with_a_message_naming_it(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    missing = tmp_path / "no_such_road.csv"
+    node = ros_graph.start([EXECUTABLE, "--ros-args", "-p", f"csv_file:={missing}"])
+    _, stderr = node.communicate(timeout=15)
+    assert node.returncode == 1
+    assert f"{missing}: cannot read" in stderr
+    assert "Traceback" not in stderr
+
+
+def test_two_road_sources_at_once_are_refused(ros_graph: RosGraph) -> None:
+    node = ros_graph.start(
+        [EXECUTABLE, "--ros-args", "-p", "iso_class:=B", "-p", "csv_file:=road.csv"]
+    )
+    _, stderr = node.communicate(timeout=15)
+    assert node.returncode == 1
+    assert "set only one of scenario_file, csv_file, iso_class" in stderr

@@ -1,0 +1,321 @@
+"""``rollover_monitor``: rollover warning from tire loads, as ROS diagnostics.
+
+Subscribes ``wheel_states`` (``sensor_msgs/JointState``, effort = tire vertical load in N, wheels
+``axle1_left ... axle3_right`` in any order; other joints are ignored) and ``imu/data`` (roll,
+reported for context). For every axle and for the whole vehicle it computes the load transfer
+ratio ``LTR = (ΣFz_right − ΣFz_left) / ΣFz`` and grades it:
+
+- ERROR when a tire carries no load (``Fz <= 0``, lift-off) or ``|LTR| >= error_ltr``;
+- WARN when ``|LTR| >= warn_ltr``;
+- OK otherwise; the overall level is the worst of its own and the axles'.
+
+Publishes ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``: statuses ``rollover: axle1``,
+``axle2``, ``axle3`` and ``rollover: overall``) at most ``publish_rate`` Hz, but at once when a
+level changes, and with each of them ``rollover_warning`` (``std_msgs/Bool``, latched: true
+while the overall level is WARN or worse). When no ``wheel_states`` arrive for
+``stale_timeout`` s it publishes a STALE status. A malformed ``JointState`` (missing or
+repeated wheel names, effort length not matching the names, non-finite loads) is counted,
+warned about and skipped.
+
+Parameters: ``warn_ltr`` (0.6), ``error_ltr`` (0.9), with ``0 < warn_ltr <= error_ltr``;
+``publish_rate`` (Hz, 10.0) and ``stale_timeout`` (s, 1.0), both positive; all changeable at
+run time (the staleness check keeps the period it was started with, half the timeout).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Bool
+
+from tractor_ride_ros.model import load_transfer_ratios
+
+NODE_NAME = "rollover_monitor"
+HARDWARE_ID = "tractor"
+AXLES = ("axle1", "axle2", "axle3")
+WHEEL_NAMES = tuple(f"{axle}_{side}" for axle in AXLES for side in ("left", "right"))
+"""Wheel order of the model (left, right per axle), the order ``load_transfer_ratios`` wants."""
+
+WARNING_QOS = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+"""QoS of ``rollover_warning``: latched, so a late subscriber learns the current state."""
+
+
+class Level(IntEnum):
+    """Diagnostic levels; ``bytes([level])`` is the ``DiagnosticStatus.level`` value."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+    STALE = 3
+
+
+class WheelStateError(ValueError):
+    """A ``wheel_states`` message cannot be read as six tire loads; the message says why."""
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """Limits on |LTR| at which the level becomes WARN and ERROR."""
+
+    warn_ltr: float = 0.6
+    error_ltr: float = 0.9
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.warn_ltr) and self.warn_ltr > 0.0):
+            raise ValueError(f"warn_ltr must be positive and finite, got {self.warn_ltr}")
+        if not (math.isfinite(self.error_ltr) and self.error_ltr >= self.warn_ltr):
+            raise ValueError(
+                f"error_ltr must be finite and >= warn_ltr ({self.warn_ltr}), got {self.error_ltr}"
+            )
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """The grade of one axle or of the vehicle: level, reason and the loads behind it."""
+
+    name: str
+    level: Level
+    message: str
+    ltr: float
+    load_left: float
+    """N, sum over the left tires."""
+    load_right: float
+    """N, sum over the right tires."""
+    lifted: tuple[str, ...]
+
+
+def grade(ltr: float, lifted: Sequence[str], thresholds: Thresholds) -> tuple[Level, str]:
+    """Level and message for a load transfer ratio and the names of lifted tires."""
+    size = abs(ltr)
+    if lifted:
+        return Level.ERROR, f"lift-off of {', '.join(lifted)}; LTR {ltr:+.3f}"
+    if size >= thresholds.error_ltr:
+        return Level.ERROR, f"|LTR| {size:.3f} >= error_ltr {thresholds.error_ltr}"
+    if size >= thresholds.warn_ltr:
+        return Level.WARN, f"|LTR| {size:.3f} >= warn_ltr {thresholds.warn_ltr}"
+    return Level.OK, f"|LTR| {size:.3f}"
+
+
+def assess(loads: np.ndarray, thresholds: Thresholds) -> list[Assessment]:
+    """Grade every axle and then the vehicle from tire loads (N) in :data:`WHEEL_NAMES` order."""
+    per_axle, overall = load_transfer_ratios(loads)
+    lifted = [name for name, load in zip(WHEEL_NAMES, loads, strict=True) if load <= 0.0]
+    assessments = []
+    for index, axle in enumerate(AXLES):
+        axle_lifted = tuple(name for name in lifted if name.startswith(f"{axle}_"))
+        level, message = grade(float(per_axle[index]), axle_lifted, thresholds)
+        assessments.append(
+            Assessment(
+                axle,
+                level,
+                message,
+                float(per_axle[index]),
+                float(loads[2 * index]),
+                float(loads[2 * index + 1]),
+                axle_lifted,
+            )
+        )
+    level, message = grade(float(overall), lifted, thresholds)
+    worst = max(assessments, key=lambda a: a.level)
+    if worst.level > level:
+        level, message = worst.level, f"{worst.name}: {worst.message}"
+    assessments.append(
+        Assessment(
+            "overall",
+            level,
+            message,
+            float(overall),
+            float(loads[0::2].sum()),
+            float(loads[1::2].sum()),
+            tuple(lifted),
+        )
+    )
+    return assessments
+
+
+def tire_loads(names: Sequence[str], efforts: Sequence[float]) -> np.ndarray:
+    """The six tire loads (N) of a ``JointState`` in :data:`WHEEL_NAMES` order.
+
+    Raises
+    ------
+    WheelStateError
+        Effort and names differ in length, a wheel is missing or repeated, or a load is not
+        finite.
+    """
+    if len(efforts) != len(names):
+        raise WheelStateError(f"{len(names)} names but {len(efforts)} efforts")
+    index = {}
+    for position, name in enumerate(names):
+        if name in index:
+            raise WheelStateError(f"wheel {name!r} appears twice")
+        index[name] = position
+    missing = [name for name in WHEEL_NAMES if name not in index]
+    if missing:
+        raise WheelStateError(f"missing wheels {missing}; got names {list(names)}")
+    loads = np.array([efforts[index[name]] for name in WHEEL_NAMES], dtype=float)
+    bad = [name for name, load in zip(WHEEL_NAMES, loads, strict=True) if not math.isfinite(load)]
+    if bad:
+        raise WheelStateError(f"load of {bad} is not finite")
+    return loads
+
+
+def roll_of(orientation: object) -> float:
+    """Roll (rad) about x of a quaternion with fields x, y, z, w."""
+    x, y, z, w = (float(getattr(orientation, axis)) for axis in "xyzw")
+    return math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+
+
+def _status(assessment: Assessment, extra: dict[str, str]) -> DiagnosticStatus:
+    values = {
+        "load_transfer_ratio": f"{assessment.ltr:.4f}",
+        "load_left_N": f"{assessment.load_left:.1f}",
+        "load_right_N": f"{assessment.load_right:.1f}",
+        "lifted_tires": ",".join(assessment.lifted),
+        **extra,
+    }
+    return DiagnosticStatus(
+        level=bytes([assessment.level]),
+        name=f"rollover: {assessment.name}",
+        message=assessment.message,
+        hardware_id=HARDWARE_ID,
+        values=[KeyValue(key=key, value=value) for key, value in values.items()],
+    )
+
+
+class RolloverMonitor(Node):
+    """Grades tire loads from ``wheel_states`` and publishes ``/diagnostics``."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        defaults = Thresholds()
+        self.declare_parameter("warn_ltr", defaults.warn_ltr)
+        self.declare_parameter("error_ltr", defaults.error_ltr)
+        self.declare_parameter("publish_rate", 10.0)
+        self.declare_parameter("stale_timeout", 1.0)
+        self._thresholds, self._period, self._stale = self._settings({})
+        self._roll: float | None = None
+        self._malformed = 0
+        self._last_levels: tuple[Level, ...] = ()
+        self._last_publish: Time | None = None
+        self._last_data: Time = self.get_clock().now()
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._warning = self.create_publisher(Bool, "rollover_warning", WARNING_QOS)
+        self.create_subscription(JointState, "wheel_states", self._on_wheel_states, 10)
+        self.create_subscription(Imu, "imu/data", self._on_imu, 10)
+        self.create_timer(0.5 * self._stale, self._check_stale)
+
+    def _settings(self, changes: dict[str, object]) -> tuple[Thresholds, float, float]:
+        """Thresholds, publish period and stale timeout from the parameters and ``changes``."""
+        value = {
+            name: float(changes.get(name, self.get_parameter(name).value))  # type: ignore[arg-type]
+            for name in ("warn_ltr", "error_ltr", "publish_rate", "stale_timeout")
+        }
+        for name in ("publish_rate", "stale_timeout"):
+            if not (math.isfinite(value[name]) and value[name] > 0.0):
+                raise ValueError(f"{name} must be positive and finite, got {value[name]}")
+        thresholds = Thresholds(value["warn_ltr"], value["error_ltr"])
+        return thresholds, 1.0 / value["publish_rate"], value["stale_timeout"]
+
+    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        try:
+            settings = self._settings({p.name: p.value for p in parameters})
+        except (TypeError, ValueError) as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        self._thresholds, self._period, self._stale = settings
+        return SetParametersResult(successful=True)
+
+    def _on_imu(self, msg: Imu) -> None:
+        self._roll = roll_of(msg.orientation)
+
+    def _on_wheel_states(self, msg: JointState) -> None:
+        try:
+            loads = tire_loads(msg.name, msg.effort)
+        except WheelStateError as error:
+            self._malformed += 1
+            self.get_logger().warning(
+                f"wheel_states skipped ({self._malformed} so far): {error}",
+                throttle_duration_sec=5.0,
+            )
+            return
+        now = self.get_clock().now()
+        self._last_data = now
+        assessments = assess(loads, self._thresholds)
+        levels = tuple(a.level for a in assessments)
+        due = (
+            self._last_publish is None
+            or (now - self._last_publish).nanoseconds >= self._period * 1e9
+        )
+        if levels != self._last_levels or due:
+            self._publish(msg, assessments, now)
+            self._last_levels = levels
+
+    def _publish(self, msg: JointState, assessments: list[Assessment], now: Time) -> None:
+        context = {
+            "malformed_wheel_states": str(self._malformed),
+            "roll_deg": "" if self._roll is None else f"{math.degrees(self._roll):.3f}",
+        }
+        statuses = [_status(a, context if a.name == "overall" else {}) for a in assessments]
+        array = DiagnosticArray(status=statuses)
+        array.header.stamp = msg.header.stamp
+        self._diagnostics.publish(array)
+        self._warning.publish(Bool(data=assessments[-1].level >= Level.WARN))
+        self._last_publish = now
+
+    def _check_stale(self) -> None:
+        now = self.get_clock().now()
+        silent = (now - self._last_data).nanoseconds * 1e-9
+        if silent < self._stale:
+            return
+        status = DiagnosticStatus(
+            level=DiagnosticStatus.STALE,
+            name="rollover: overall",
+            message=f"no wheel_states for {silent:.1f} s",
+            hardware_id=HARDWARE_ID,
+            values=[KeyValue(key="malformed_wheel_states", value=str(self._malformed))],
+        )
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = now.to_msg()
+        self._diagnostics.publish(array)
+        self._last_levels = ()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the monitor until SIGINT/SIGTERM; exit status 1 when the parameters are refused."""
+    rclpy.init(args=args)
+    try:
+        try:
+            node = RolloverMonitor()
+        except (ValueError, ParameterException) as error:
+            print(f"{NODE_NAME}: error: {error}", file=sys.stderr)
+            return 1
+        try:
+            rclpy.spin(node)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
