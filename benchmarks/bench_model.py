@@ -118,18 +118,16 @@ def main() -> None:
     contenders["lsim (foh)"] = lambda: run_lsim(system, scenario, times)
 
     print(f"paper scenario, {scenario.duration:g} s at dt = {dt} s, median of {args.repeats} runs")
-    print(
-        f"{'method':<26}{'time (ms)':>11}   relative RMS error: {'  '.join(f'{s:>12}' for s in SIGNALS)}"
-    )
+    columns = "".join(f"{s:>24}" for s in SIGNALS)
+    print(f"{'method':<26}{'time (ms)':>11}   relative RMS error of:{columns}")
     timings = {}
     for name, run in contenders.items():
         repeats = max(3, args.repeats // 5) if name.startswith("solve_ivp") else args.repeats
         seconds, result = median_time(run, repeats)
         timings[name] = seconds
         errors = relative_rms_error(np.asarray(result), reference)
-        print(
-            f"{name:<26}{seconds * 1e3:>11.2f}   {' ' * 20}{'  '.join(f'{e:>12.2e}' for e in errors)}"
-        )
+        cells = "".join(f"{e:>24.2e}" for e in errors)
+        print(f"{name:<26}{seconds * 1e3:>11.2f}   {'':<22}{cells}")
     exact = timings["exact"]
     print(
         f"exact is {timings['solve_ivp RK45 rtol 1e-6'] / exact:.0f}x faster than solve_ivp "
@@ -152,9 +150,10 @@ def main() -> None:
             ),
             3,
         )
+        rate = args.runs * scenario.duration / seconds
         print(
-            f"batch: {args.runs} runs of {scenario.duration:g} s with {integrator}: {seconds:.2f} s "
-            f"({args.runs * scenario.duration / seconds:.0f} simulated s per s)"
+            f"batch: {args.runs} runs of {scenario.duration:g} s with {integrator}: "
+            f"{seconds:.2f} s ({rate:.0f} simulated s per s)"
         )
 
 
