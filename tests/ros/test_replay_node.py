@@ -1,0 +1,220 @@
+from __future__ import annotations
+
+import re
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import pytest
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+
+from tests.log.test_writer import plain
+from tests.ros.graph import RosGraph
+from tests.ros.probe import Probe, probe
+from tests.ros.test_recorder import STATE_QOS, TYPES, _messages
+from tractor_ride_ros.log import LogWriter, message_class, read_messages
+from tractor_ride_ros.ros.recorder import Recorder, qos_text
+
+EXECUTABLE = str(Path(sys.executable).parent / "replay_node")
+STATES = ("/imu/data", "/wheel_states", "/body_pose")
+STEP_NS = 10_000_000
+START_NS = 5_000_000_000
+LISTEN_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1000
+)
+WAIT = "10.0"
+
+Received = dict[str, list[tuple[float, Any]]]
+
+
+def _write_log(path: Path, steps: int, topics: Iterable[str]) -> dict[str, list[Any]]:
+    """A log of ``steps`` steps at 100 Hz stamps on ``topics``; the messages per topic."""
+    written: dict[str, list[Any]] = {topic: [] for topic in topics}
+    with Recorder(path, metadata={}) as recorder:
+        handles = {t: recorder.add_topic(t, TYPES[t], STATE_QOS) for t in written}
+        for step in range(steps):
+            stamp_ns = START_NS + step * STEP_NS
+            for topic, message in _messages(step, stamp_ns).items():
+                if topic in written:
+                    recorder.write(handles[topic], message, stamp_ns)
+                    written[topic].append(message)
+    return written
+
+
+def _listen(listener: Probe, topics: Iterable[str]) -> Received:
+    received: Received = {}
+    for topic in topics:
+        arrivals: list[tuple[float, Any]] = []
+        received[topic] = arrivals
+        listener.node.create_subscription(
+            message_class(TYPES[topic]),
+            topic,
+            lambda msg, box=arrivals: box.append((time.monotonic(), msg)),
+            LISTEN_QOS,
+        )
+    return received
+
+
+def _replay(
+    graph: RosGraph, listener: Probe, log: Path, *parameters: str, timeout: float = 15.0
+) -> tuple[int, str]:
+    """Run replay_node on ``log`` to its end while ``listener`` spins; exit status, stderr."""
+    args = ["-p", f"bag_path:={log}", "-p", f"wait_for_subscribers:={WAIT}"]
+    for parameter in parameters:
+        args += ["-p", parameter]
+    node = graph.start([EXECUTABLE, "--ros-args", *args])
+    listener.spin_until(lambda: node.poll() is not None, timeout)
+    listener.spin_until(lambda: False, 0.3)  # the last messages still in flight
+    try:
+        _, stderr = node.communicate(timeout=5)
+    except subprocess.TimeoutExpired:
+        node.kill()
+        _, stderr = node.communicate()
+        pytest.fail(f"replay_node did not finish within {timeout} s: {stderr}")
+    return node.returncode, stderr
+
+
+@pytest.mark.parametrize("rate", [1.0, 2.0])
+def test_every_recorded_message_arrives_in_order_with_its_values_and_recorded_timing(
+    ros_graph: RosGraph, tmp_path: Path, rate: float
+) -> None:
+    log = tmp_path / "run.mcap"
+    steps = 200
+    written = _write_log(log, steps, (*STATES, "/clock"))
+    with probe(ros_graph) as listener:
+        received = _listen(listener, (*STATES, "/clock"))
+        status, stderr = _replay(ros_graph, listener, log, f"rate:={rate}")
+    assert status == 0, stderr
+    assert "Traceback" not in stderr
+    for topic, messages in written.items():
+        assert [plain(m) for _, m in received[topic]] == [plain(m) for m in messages], topic
+    recorded_span = (steps - 1) * STEP_NS / 1e9
+    for topic in STATES:
+        arrivals = [t for t, _ in received[topic]]
+        span = arrivals[-1] - arrivals[0]
+        assert span == pytest.approx(recorded_span / rate, rel=0.15), topic
+        halfway = arrivals[steps // 2] - arrivals[0]
+        assert halfway == pytest.approx(recorded_span / 2 / rate, rel=0.15), topic
+
+
+def test_without_a_recorded_clock_the_clock_follows_the_log_times(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    log = tmp_path / "run.mcap"
+    steps = 50
+    _write_log(log, steps, STATES)
+    with probe(ros_graph) as listener:
+        received = _listen(listener, (*STATES, "/clock"))
+        status, stderr = _replay(ros_graph, listener, log, "rate:=2.0")
+    assert status == 0, stderr
+    clock = [m.clock.sec * 1_000_000_000 + m.clock.nanosec for _, m in received["/clock"]]
+    assert clock == [START_NS + step * STEP_NS for step in range(steps)]
+    assert len(received["/imu/data"]) == steps
+
+
+def test_a_recorded_clock_is_republished_once_and_can_be_switched_off(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    log = tmp_path / "run.mcap"
+    steps = 30
+    written = _write_log(log, steps, ("/imu/data", "/clock"))
+    with probe(ros_graph) as listener:
+        received = _listen(listener, ("/imu/data", "/clock"))
+        status, stderr = _replay(ros_graph, listener, log, "rate:=2.0")
+        assert status == 0, stderr
+        assert [plain(m) for _, m in received["/clock"]] == [plain(m) for m in written["/clock"]]
+        received["/clock"].clear()
+        status, stderr = _replay(ros_graph, listener, log, "publish_clock:=false")
+    assert status == 0, stderr
+    assert received["/clock"] == []
+
+
+def test_only_the_selected_topics_are_replayed(ros_graph: RosGraph, tmp_path: Path) -> None:
+    log = tmp_path / "run.mcap"
+    steps = 30
+    _write_log(log, steps, STATES)
+    with probe(ros_graph) as listener:
+        received = _listen(listener, (*STATES, "/clock"))
+        status, stderr = _replay(ros_graph, listener, log, "topics:=[/imu/data]", "rate:=2.0")
+    assert status == 0, stderr
+    assert len(received["/imu/data"]) == steps
+    assert received["/wheel_states"] == []
+    assert received["/body_pose"] == []
+
+
+def test_looping_publishes_the_log_again_until_sigint(ros_graph: RosGraph, tmp_path: Path) -> None:
+    log = tmp_path / "run.mcap"
+    steps = 20
+    written = _write_log(log, steps, ("/imu/data",))
+    args = ["-p", f"bag_path:={log}", "-p", "loop:=true", "-p", f"wait_for_subscribers:={WAIT}"]
+    with probe(ros_graph) as listener:
+        received = _listen(listener, ("/imu/data", "/clock"))
+        node = ros_graph.start([EXECUTABLE, "--ros-args", *args])
+        assert listener.spin_until(lambda: len(received["/imu/data"]) >= 2 * steps, 15.0)
+    node.send_signal(signal.SIGINT)
+    _, stderr = node.communicate(timeout=10)
+    assert node.returncode == 0, stderr
+    assert "Traceback" not in stderr
+    values = [plain(m) for _, m in received["/imu/data"][: 2 * steps]]
+    assert values == [plain(m) for m in written["/imu/data"]] * 2
+
+
+def test_a_truncated_log_replays_its_complete_messages_with_a_warning(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    complete = tmp_path / "complete.mcap"
+    with LogWriter(complete, chunk_size=2048) as writer:
+        channel = writer.add_topic("/imu/data", TYPES["/imu/data"], qos_text(STATE_QOS))
+        for step in range(100):
+            stamp_ns = START_NS + step * STEP_NS
+            message = _messages(step, stamp_ns)["/imu/data"]
+            writer.write(channel, serialize_message(message), stamp_ns)
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(complete.read_bytes()[: complete.stat().st_size // 2])
+    with pytest.warns(UserWarning, match="truncated"):
+        readable = [m.log_time_ns for m in read_messages(cut)]
+    assert 0 < len(readable) < 100
+    with probe(ros_graph) as listener:
+        received = _listen(listener, ("/imu/data", "/clock"))
+        status, stderr = _replay(ros_graph, listener, cut, "rate:=4.0")
+    assert status == 0, stderr
+    assert "truncated" in stderr
+    stamps = [
+        m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+        for _, m in received["/imu/data"]
+    ]
+    assert stamps == readable
+
+
+def test_a_missing_log_exits_non_zero_naming_the_path(ros_graph: RosGraph, tmp_path: Path) -> None:
+    missing = tmp_path / "nowhere.mcap"
+    node = ros_graph.start([EXECUTABLE, "--ros-args", "-p", f"bag_path:={missing}"])
+    _, stderr = node.communicate(timeout=15)
+    assert node.returncode == 2
+    assert str(missing) in stderr
+    assert "Traceback" not in stderr
+
+
+@pytest.mark.parametrize(
+    ("parameter", "reason"),
+    [
+        ("rate:=0.0", "rate must be > 0"),
+        ("rate:=-2", "rate must be > 0"),
+        ("topics:=[/nothing]", r"\['/nothing'\] not in the log"),
+    ],
+)
+def test_unusable_parameters_exit_with_status_2_and_the_reason(
+    ros_graph: RosGraph, tmp_path: Path, parameter: str, reason: str
+) -> None:
+    log = tmp_path / "run.mcap"
+    _write_log(log, 2, ("/imu/data",))
+    node = ros_graph.start([EXECUTABLE, "--ros-args", "-p", f"bag_path:={log}", "-p", parameter])
+    _, stderr = node.communicate(timeout=15)
+    assert node.returncode == 2
+    assert re.search(reason, stderr), stderr
+    assert "Traceback" not in stderr
