@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 _DOMAINS_PER_WORKER = 40
-_counter = itertools.count()
+_counter = itertools.count(os.getpid() % _DOMAINS_PER_WORKER)  # apart from concurrent runs
 
 
 def next_domain_id() -> int:
