@@ -61,10 +61,12 @@ class RideOutputs:
 class OutputMap:
     """The output equation ``y = C x + D u + y0`` of one vehicle, built once and applied often.
 
-    Everything but the IMU's rotation into the body frame and the load transfer ratios is linear
-    in the state and the road input, so one matrix product gives it all; lift-off adds, where a
-    tire would pull, the force that cancels the pull (``max(0, −Fz)``) through the matrix ``E``.
-    Accelerations come from the equations of motion, so they hold at the instant of the state.
+    Positions, rates and the road input are read from ``x`` and ``u`` as they are; the outputs
+    that mix them (accelerations, the IMU point's acceleration, suspension deflections, tire
+    loads) come from one matrix product. Only the IMU's rotation into the body frame and the
+    load transfer ratios are nonlinear. Lift-off adds, where a tire would pull, the force that
+    cancels the pull (``max(0, −Fz)``) through the matrix ``E``. Accelerations come from the
+    equations of motion, so they hold at the instant of the state.
     """
 
     def __init__(
@@ -78,7 +80,6 @@ class OutputMap:
         self.tire_liftoff = tire_liftoff
         n_dof, n_states, n_wheels = system.n_dof, system.n_states, system.n_wheels
         state = np.eye(n_states)
-        road = np.zeros((n_states, 2 * n_wheels))
         acceleration_x, acceleration_u = system.a[n_dof:], system.b[n_dof:]
         acceleration_f = system.b_wheel_force[n_dof:]
         px, py, pz = imu_point
@@ -89,21 +90,14 @@ class OutputMap:
         wheels = state[BODY_DOF:n_dof]
         wheel_rates = state[n_dof + BODY_DOF :]
         rows_x = {
-            "q": state[:n_dof],
-            "q_rate": state[n_dof:],
             "q_acc": acceleration_x,
             "imu_world": imu @ acceleration_x[:BODY_DOF],
-            "road": road.T,
             "deflection": wheels - system.body_to_wheel @ state[:BODY_DOF],
             "tire_load": -(kt[:, None] * wheels + ct[:, None] * wheel_rates),
         }
-        eye_u = np.eye(2 * n_wheels)
         rows_u = {
-            "q": np.zeros((n_dof, 2 * n_wheels)),
-            "q_rate": np.zeros((n_dof, 2 * n_wheels)),
             "q_acc": acceleration_u,
             "imu_world": imu @ acceleration_u[:BODY_DOF],
-            "road": eye_u,
             "deflection": np.zeros((n_wheels, 2 * n_wheels)),
             "tire_load": np.hstack([np.diag(kt), np.diag(ct)]),
         }
@@ -112,8 +106,8 @@ class OutputMap:
         for name, rows in rows_x.items():
             self.slices[name] = slice(start, start + rows.shape[0])
             start += rows.shape[0]
-        self.c_t = np.vstack(list(rows_x.values())).T
-        self.d_t = np.vstack(list(rows_u.values())).T
+        self.c_t = np.ascontiguousarray(np.vstack(list(rows_x.values())).T)
+        self.d_t = np.ascontiguousarray(np.vstack(list(rows_u.values())).T)
         self.offset = np.zeros(start)
         self.offset[self.slices["imu_world"].stop - 1] = system.vehicle.gravity
         self.offset[self.slices["tire_load"]] = system.static_tire_load
@@ -134,14 +128,9 @@ class OutputMap:
         if self.tire_liftoff:
             y = y + np.maximum(0.0, -y[..., self.slices["tire_load"]]) @ self.e_t
         part = {name: y[..., rows] for name, rows in self.slices.items()}
-        q, q_rate, q_acc, road, load = (
-            part["q"],
-            part["q_rate"],
-            part["q_acc"],
-            part["road"],
-            part["tire_load"],
-        )
-        n_wheels = self.system.n_wheels
+        q_acc, load = part["q_acc"], part["tire_load"]
+        n_dof, n_wheels = self.system.n_dof, self.system.n_wheels
+        q, q_rate = x[..., :n_dof], x[..., n_dof:]
         ltr_axle, ltr = load_transfer_ratios(load)
         return RideOutputs(
             bounce=q[..., 0],
@@ -156,8 +145,8 @@ class OutputMap:
             imu_specific_force=_world_to_body(part["imu_world"], q[..., 1], q[..., 2]),
             wheel_position=q[..., BODY_DOF:],
             wheel_velocity=q_rate[..., BODY_DOF:],
-            road_elevation=road[..., :n_wheels],
-            road_velocity=road[..., n_wheels:],
+            road_elevation=u[..., :n_wheels],
+            road_velocity=u[..., n_wheels:],
             suspension_deflection=part["deflection"],
             tire_load=load,
             lifted=load <= 0.0,

@@ -138,7 +138,7 @@ def simulate_batch(
         groups.setdefault(system.vehicle, []).append(index)
     n_states = systems[0].n_states
     states = np.empty((runs, steps + 1, n_states))
-    outputs: list[RideOutputs | None] = [None] * runs
+    parts: list[tuple[list[int], RideOutputs]] = []
     for members in groups.values():
         system = systems[members[0]]
         if system.n_states != n_states:
@@ -168,23 +168,29 @@ def simulate_batch(
             system, group_states, inputs, imu_point=imu_point, tire_liftoff=tire_liftoff
         )
         states[members] = group_states
-        for row, run in enumerate(members):
-            outputs[run] = group_outputs[row]
-    stacked = RideOutputs(
-        **{
-            name: np.stack([getattr(out, name) for out in outputs])
-            for name in RideOutputs.__dataclass_fields__
-        }
-    )
+        parts.append((members, group_outputs))
     return SimulationResult(
         time=time,
         position=position,
         states=states,
-        outputs=stacked,
+        outputs=_in_run_order(parts, runs),
         integrator=integrator,
         dt=float(dt),
         vehicle=systems[0].vehicle,
     )
+
+
+def _in_run_order(parts: list[tuple[list[int], RideOutputs]], runs: int) -> RideOutputs:
+    """One :class:`RideOutputs` with the runs of every vehicle group back in their order."""
+    if len(parts) == 1:
+        return parts[0][1]  # one vehicle: its group is every run, in order
+    fields: dict[str, np.ndarray] = {}
+    for name in RideOutputs.__dataclass_fields__:
+        first = getattr(parts[0][1], name)
+        fields[name] = np.empty((runs, *first.shape[1:]), dtype=first.dtype)
+        for members, outputs in parts:
+            fields[name][members] = getattr(outputs, name)
+    return RideOutputs(**fields)
 
 
 def as_vehicle(vehicle: VehicleParams | RideSystem) -> VehicleParams:
