@@ -37,13 +37,22 @@ from tractor_ride_ros.model.road_input import WheelRoad
 SIGNALS = ("roll", "pitch", "vertical_acceleration")
 
 
-def median_time(run: Callable[[], object], repeats: int) -> tuple[float, object]:
-    times, result = [], None
+def interleaved_medians(
+    runs: dict[str, Callable[[], object]], repeats: int
+) -> tuple[dict[str, float], dict[str, object]]:
+    """Median wall time (s) of each callable, run in turn round after round.
+
+    Round-robin keeps the comparison fair on a shared machine: a burst of load from elsewhere
+    slows every contender of that round, not just one.
+    """
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    results: dict[str, object] = {}
     for _ in range(repeats):
-        start = time.perf_counter()
-        result = run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), result
+        for name, run in runs.items():
+            start = time.perf_counter()
+            results[name] = run()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(t) for name, t in times.items()}, results
 
 
 def signals_of(system: RideSystem, states: np.ndarray, inputs: np.ndarray) -> np.ndarray:
@@ -117,21 +126,37 @@ def main() -> None:
     contenders["solve_ivp RK45 rtol 1e-6"] = lambda: run_solve_ivp(system, scenario, times)
     contenders["lsim (foh)"] = lambda: run_lsim(system, scenario, times)
 
-    print(f"paper scenario, {scenario.duration:g} s at dt = {dt} s, median of {args.repeats} runs")
+    timings, results = interleaved_medians(contenders, args.repeats)
+    print(
+        f"paper scenario, {scenario.duration:g} s at dt = {dt} s, medians of {args.repeats} rounds"
+    )
     columns = "".join(f"{s:>24}" for s in SIGNALS)
     print(f"{'method':<26}{'time (ms)':>11}   relative RMS error of:{columns}")
-    timings = {}
-    for name, run in contenders.items():
-        repeats = max(3, args.repeats // 5) if name.startswith("solve_ivp") else args.repeats
-        seconds, result = median_time(run, repeats)
-        timings[name] = seconds
-        errors = relative_rms_error(np.asarray(result), reference)
+    for name, seconds in timings.items():
+        errors = relative_rms_error(np.asarray(results[name]), reference)
         cells = "".join(f"{e:>24.2e}" for e in errors)
         print(f"{name:<26}{seconds * 1e3:>11.2f}   {'':<22}{cells}")
     exact = timings["exact"]
     print(
         f"exact is {timings['solve_ivp RK45 rtol 1e-6'] / exact:.0f}x faster than solve_ivp "
         f"and {timings['lsim (foh)'] / exact:.1f}x faster than lsim"
+    )
+    on_samples = dataclasses.replace(
+        vehicle,
+        axles=(
+            *vehicle.axles[:2],
+            dataclasses.replace(vehicle.axles[2], x=vehicle.axles[0].x - 4.75),
+        ),
+    )
+    coarse = simulate(on_samples, scenario, integrator="exact").outputs
+    fine_on = simulate(on_samples, scenario, integrator="exact", dt=dt / 64).outputs
+    errors = relative_rms_error(
+        np.stack([getattr(coarse, s) for s in SIGNALS]),
+        np.stack([getattr(fine_on, s)[::64] for s in SIGNALS]),
+    )
+    print(
+        "exact with axle 3 moved so that every ramp corner falls on a step boundary: "
+        + ", ".join(f"{s} {e:.1e}" for s, e in zip(SIGNALS, errors, strict=True))
     )
 
     heights = np.linspace(0.02, 0.12, args.runs)
@@ -143,18 +168,14 @@ def main() -> None:
         )
         for h in heights
     ]
-    for integrator in ("exact", "heun"):
-        seconds, _ = median_time(
-            lambda integrator=integrator: simulate_batch(
-                [system], batch, integrator=integrator, dt=dt
-            ),
-            3,
-        )
-        rate = args.runs * scenario.duration / seconds
-        print(
-            f"batch: {args.runs} runs of {scenario.duration:g} s with {integrator}: "
-            f"{seconds:.2f} s ({rate:.0f} simulated s per s)"
-        )
+    batch_times, _ = interleaved_medians(
+        {"exact": lambda: simulate_batch([system], batch, integrator="exact", dt=dt)}, 5
+    )
+    seconds = batch_times["exact"]
+    print(
+        f"batch: {args.runs} runs of {scenario.duration:g} s with exact: {seconds:.2f} s "
+        f"({args.runs * scenario.duration / seconds:.0f} simulated s per s), median of 5"
+    )
 
 
 if __name__ == "__main__":
