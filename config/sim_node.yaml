@@ -14,8 +14,10 @@
     # speed: 25.0               # m/s, >= 0 (a float: write 20.0, not 20)
     realtime: true              # false: step as fast as possible and publish /clock
     duration: 0.0               # s; 0 runs until stopped; else a whole number of steps
-    record: true                # record the run to MCAP
-    bag_path: ""                # .mcap file that must not exist; empty: a timestamped name
+    record: true                # record the run to MCAP (every published topic and the road)
+    bag_path: ""                # .mcap file; empty: bags/<scenario>_<UTC time>.mcap here
+    overwrite: false            # true: replace an existing bag_path
+    resimulate_from: ""         # a sim_node log: run it again on its recorded road and settings
     tire_liftoff: false         # tires cannot pull on the road (Fz >= 0)
     imu_x: 0.0                  # m, IMU position from the CG: forward
     imu_y: 0.0                  # m, left

@@ -44,6 +44,8 @@ VALUES: dict[str, Any] = {
     "max_road_samples": 100_000,
     "max_road_elevation": 1.0,
     "diagnostics_period": 1.0,
+    "overwrite": False,
+    "resimulate_from": "",
 }
 
 
@@ -127,7 +129,7 @@ def test_parameters_change_through_the_service_or_are_refused_with_their_reason(
         accepted = _set(client, listener, "speed", 12.0)
         assert accepted.successful, accepted.reason
         count = len(positions)
-        listener.spin_until(lambda: len(positions) > count + 20, 5)
+        listener.spin_until(lambda: len(positions) > count + 40, 5)
         refusals = {
             "negative speed": _set(client, listener, "speed", -1.0),
             "unknown integrator": _set(client, listener, "integrator", "euler"),

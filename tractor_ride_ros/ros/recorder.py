@@ -152,8 +152,15 @@ class Recorder:
         channel = self._writer.add_topic(topic, msgtype, qos_text(qos))
         return TopicHandle(topic, msgtype, message_type, channel)
 
-    def write(self, handle: TopicHandle, msg: Any, stamp_ns: int) -> None:
-        """Serialize ``msg`` and store it with log and publish time ``stamp_ns``.
+    def add_metadata(self, name: str, record: Mapping[str, str]) -> None:
+        """Add the metadata record ``name`` (string keys and values)."""
+        self._writer.add_metadata(name, record)
+
+    def write(self, handle: TopicHandle, msg: Any, stamp_ns: int) -> bytes:
+        """Serialize ``msg``, store it with log and publish time ``stamp_ns``; its CDR bytes.
+
+        The bytes can be published as they are (``Publisher.publish`` takes them), so a
+        recorded message is serialized once.
 
         Raises
         ------
@@ -172,7 +179,9 @@ class Recorder:
                 "of 8-byte numbers, which rclpy serializes with stray padding that rosbags and "
                 "Foxglove misread; fill it (e.g. with NaN)"
             )
-        self._writer.write(handle.channel, serialize_message(msg), stamp_ns, stamp_ns)
+        data = serialize_message(msg)
+        self._writer.write(handle.channel, data, stamp_ns, stamp_ns)
+        return data
 
     def close(self) -> None:
         """Finish the log (summary and index); safe to call twice."""

@@ -1,4 +1,4 @@
-"""``sim_node``: the ride model stepping in a ROS graph and publishing its states.
+"""``sim_node``: the ride model stepping in a ROS graph, publishing and recording its states.
 
 Publishes ``body_pose``, ``imu/data`` and ``wheel_states`` (reliable, depth 10) every step,
 ``/diagnostics`` every ``diagnostics_period`` and, when ``realtime`` is false, ``/clock``;
@@ -12,17 +12,41 @@ clock at start-up and a timer of period ``dt`` performs the steps that are due: 
 follows the nearest step boundary of the monotonic time since start, so late ticks are caught
 up (an overrun is a tick that had to do more than one step) and jitter under half a step costs
 nothing. Otherwise ``start`` is 0 and the node steps as fast as it can, publishing ``/clock``
-with each step and serving its services between batches of steps.
+with each step and serving its services between batches of steps; ``/diagnostics`` then comes
+every ``diagnostics_period`` of simulated time, so such a run is deterministic.
 
-Exit status: 0 when ``duration`` is reached or on SIGINT/SIGTERM; 1 if the model fails; 2 for a
-parameter that cannot be used (the message names it).
+Recording (``record``, on by default; SPEC section 5): one MCAP file at ``bag_path`` (default
+``bags/<scenario>_<UTC time>.mcap`` in the working folder; an existing file is refused unless
+``overwrite``), log and publish time of every message = its step's stamp. It holds every
+published topic under its resolved name with its QoS, and the road in use:
+
+- ``road_profile`` (``std_msgs/Float64MultiArray``, the ``road_profile`` layout): the road of
+  step 0 at step 0's stamp, then each accepted road at the stamp of the first step computed on
+  it (the step after the one in use when it arrived);
+- ``road_under_wheels`` (record-only, ``std_msgs/Float64MultiArray``) every step: the road
+  input of that state, ``layout.dim[0]`` label ``wheels`` (size = wheel count, stride
+  ``2 · size``), ``dim[1]`` label ``elevation_m,velocity_m_per_s`` (size 2, stride 2), ``data``
+  per wheel in ``wheel_states`` name order: elevation ``zr`` (m) then its rate ``żr`` (m/s).
+
+The metadata records ``vehicle``, ``scenario`` and ``run`` (``run_metadata`` plus what
+``resimulate_from`` needs: see ``sim_parameters.run_extras``). A writer error at start-up is a
+bad ``bag_path``; a write failure while running (disk full) is logged with path and reason, the
+file is closed as it stands and the node stops.
+
+Exit status: 0 when ``duration`` is reached or on SIGINT/SIGTERM; 1 if the model fails or the
+log cannot be written while running; 2 for a parameter that cannot be used (the message names
+it, ``bag_path`` included).
 """
 
 from __future__ import annotations
 
+import array
+import contextlib
 import sys
 import time
-from typing import Protocol
+from collections import deque
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import rclpy
@@ -34,19 +58,25 @@ from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from tractor_ride_ros.model import ModelError, RideOutputs, RoadError
+from tractor_ride_ros.log import LogError, LogWriteError
+from tractor_ride_ros.model import ModelError, RideOutputs, RoadError, SampledRoad
 from tractor_ride_ros.ros.messages import SimStatus, StateMessages, diagnostics_message
-from tractor_ride_ros.ros.road_message import ROAD_QOS, road_from_message
+from tractor_ride_ros.ros.recorder import Recorder, TopicHandle, default_bag_path, run_metadata
+from tractor_ride_ros.ros.road_message import ROAD_QOS, road_from_message, road_to_message
 from tractor_ride_ros.ros.sim_parameters import (
+    ROAD_PROFILE_TOPIC_KEY,
+    ROAD_UNDER_WHEELS_TOPIC_KEY,
     SimParameterError,
     apply_changes,
     change_refusal,
     declare_sim_parameters,
+    run_extras,
 )
 
 STATE_QOS = QoSProfile(
@@ -57,19 +87,24 @@ STATE_QOS = QoSProfile(
 FREE_RUN_BATCH_S = 0.02
 """Without real time, wall time (s) of stepping between two turns of the executor."""
 
+ROAD_PROFILE_TOPIC = "road_profile"
+ROAD_UNDER_WHEELS_TOPIC = "road_under_wheels"
+WHEELS_LABEL = "wheels"
+WHEEL_ROAD_COLUMNS_LABEL = "elevation_m,velocity_m_per_s"
+
 EXIT_OK, EXIT_MODEL_FAILED, EXIT_BAD_PARAMETER = 0, 1, 2
+EXIT_LOG_FAILED = 1
 
 
-class StepRecorder(Protocol):
-    """Where a recorder plugs in: it gets every published message with its stamp."""
-
-    def record(self, topic: str, message: object, stamp_ns: int) -> None:
-        """Store ``message`` published on the resolved ``topic`` at ``stamp_ns``."""
-        ...
-
-    def close(self) -> None:
-        """Finish the log (called once, also on SIGINT/SIGTERM)."""
-        ...
+def road_under_wheels_message(wheel_count: int) -> Float64MultiArray:
+    """An empty ``road_under_wheels`` message with its layout (see the module docstring)."""
+    msg = Float64MultiArray()
+    msg.layout.dim = [
+        MultiArrayDimension(label=WHEELS_LABEL, size=wheel_count, stride=2 * wheel_count),
+        MultiArrayDimension(label=WHEEL_ROAD_COLUMNS_LABEL, size=2, stride=2),
+    ]
+    msg.data = array.array("d", bytes(16 * wheel_count))
+    return msg
 
 
 class SimNode(Node):
@@ -89,6 +124,8 @@ class SimNode(Node):
         self._messages = StateMessages(
             vehicle.wheel_names, odom_frame=settings.odom_frame, imu_frame=settings.imu_frame
         )
+        self._wheel_road = road_under_wheels_message(len(vehicle.wheel_names))
+        self._wheel_road_rows = np.zeros((len(vehicle.wheel_names), 2))
         self._axle_names = tuple(axle.name for axle in vehicle.axles)
         self._wheel_names = np.array(vehicle.wheel_names)
         self._pose_pub = self.create_publisher(PoseStamped, "body_pose", STATE_QOS)
@@ -98,34 +135,76 @@ class SimNode(Node):
         self._clock_pub = (
             None if settings.realtime else self.create_publisher(Clock, "/clock", STATE_QOS)
         )
-        self.create_subscription(Float64MultiArray, "road_profile", self._on_road, ROAD_QOS)
+        self._road_changes = deque(self._setup.road_changes)
+        if not settings.resimulate_from:
+            self.create_subscription(
+                Float64MultiArray, ROAD_PROFILE_TOPIC, self._on_road, ROAD_QOS
+            )
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
-        self._recorder = self._make_recorder()
         self._dt_ns = settings.dt_ns
         self._last_step = settings.steps
+        self._diagnostics_steps = (
+            None if settings.realtime else max(1, round(settings.diagnostics_period / settings.dt))
+        )
         self.overruns = 0
         self.max_steps_per_tick = 0
         self.road_updates = 0
         self.rejected_roads = 0
         self.last_road_error = ""
         self.model_error = ""
+        self.log_error = ""
         self._reported = (0, 0)  # overruns and rejections at the previous diagnostics
         self._peak_ltr = 0.0
         self._lifted = np.zeros(len(vehicle.wheel_names), dtype=bool)
         self._outputs: RideOutputs = self.stepper.output()
         self.finished = False
-        self._start_ns = self.get_clock().now().nanoseconds if settings.realtime else 0
-        self._start_mono_ns = time.monotonic_ns()
+        self._recorder: Recorder | None = None
+        self._handles: dict[Publisher, TopicHandle] = {}
+        self._road_handle: TopicHandle | None = None
+        self._wheel_road_handle: TopicHandle | None = None
+        self._start_ns = 0
+        try:
+            self._open_log()
+            if self._setup.start_ns is not None:
+                self._start_ns = self._setup.start_ns
+            elif settings.realtime:
+                self._start_ns = self.get_clock().now().nanoseconds
+            self._start_mono_ns = time.monotonic_ns()
+            self._write_metadata()
+        except SimParameterError:
+            if self._recorder is not None:
+                with contextlib.suppress(LogError):
+                    self._recorder.close()
+            self.destroy_node()
+            raise
+        self._record_road(self._setup.road, self._start_ns)
+        self._outgoing = [
+            (publisher, message, self._handles.get(publisher))
+            for publisher, message in (
+                (self._clock_pub, self._messages.clock),
+                (self._pose_pub, self._messages.pose),
+                (self._imu_pub, self._messages.imu),
+                (self._wheels_pub, self._messages.wheels),
+            )
+            if publisher is not None
+        ]
         self._emit()
-        self.create_timer(settings.diagnostics_period, self.publish_diagnostics)
         if settings.realtime:
+            self.create_timer(settings.diagnostics_period, self.publish_diagnostics)
             self.create_timer(settings.dt, self._on_tick)
         self.get_logger().info(
             f"{self._setup.scenario.name}: {settings.integrator}, dt {settings.dt} s, "
             f"speed {settings.speed} m/s, "
             + ("real time" if settings.realtime else "as fast as possible")
             + (f", {settings.duration} s" if self._last_step else ", until stopped")
+            + (f", recording to {self._recorder.path}" if self._recorder else ", not recording")
+            + (
+                f"; re-simulating {settings.resimulate_from} (vehicle, scenario, road, "
+                "integrator, dt, speed, tire_liftoff, IMU point and frames from the log)"
+                if settings.resimulate_from
+                else ""
+            )
         )
 
     @property
@@ -133,32 +212,121 @@ class SimNode(Node):
         """Steps done since start-up."""
         return self.stepper.k
 
-    def _make_recorder(self) -> StepRecorder | None:
-        """The recorder of this run (``record``, ``bag_path``), or None."""
-        if self.settings.record:
-            self.get_logger().warning("record is true, but this build has no recorder: no log")
-        return None
+    def _open_log(self) -> None:
+        """Open the log of this run (``record``, ``bag_path``, ``overwrite``) and its topics.
+
+        Raises
+        ------
+        SimParameterError
+            The file exists (without ``overwrite``) or cannot be created or written.
+        """
+        settings = self.settings
+        if not settings.record:
+            return
+        path = Path(settings.bag_path or default_bag_path(self._setup.scenario.name))
+        try:
+            self._recorder = Recorder(path, metadata={}, overwrite=settings.overwrite)
+            for publisher, msgtype in (
+                (self._clock_pub, "rosgraph_msgs/msg/Clock"),
+                (self._pose_pub, "geometry_msgs/msg/PoseStamped"),
+                (self._imu_pub, "sensor_msgs/msg/Imu"),
+                (self._wheels_pub, "sensor_msgs/msg/JointState"),
+                (self._diagnostics_pub, "diagnostic_msgs/msg/DiagnosticArray"),
+            ):
+                if publisher is not None:
+                    self._handles[publisher] = self._recorder.add_topic(
+                        publisher.topic_name, msgtype, STATE_QOS
+                    )
+            road_type = "std_msgs/msg/Float64MultiArray"
+            self._road_handle = self._recorder.add_topic(
+                self.resolve_topic_name(ROAD_PROFILE_TOPIC), road_type, ROAD_QOS
+            )
+            self._wheel_road_handle = self._recorder.add_topic(
+                self.resolve_topic_name(ROAD_UNDER_WHEELS_TOPIC), road_type, STATE_QOS
+            )
+        except LogError as error:
+            hint = "; set overwrite:=true to replace it" if "exists already" in str(error) else ""
+            raise SimParameterError(f"parameter bag_path: {error}{hint}") from None
+
+    def _write_metadata(self) -> None:
+        """Metadata records of the run: vehicle, scenario and run settings with the start.
+
+        Raises
+        ------
+        SimParameterError
+            The destination cannot take them (``parameter bag_path``).
+        """
+        if self._recorder is None or self._road_handle is None or self._wheel_road_handle is None:
+            return
+        settings, scenario = self.settings, self._setup.scenario
+        topics = {
+            ROAD_PROFILE_TOPIC_KEY: self._road_handle.topic,
+            ROAD_UNDER_WHEELS_TOPIC_KEY: self._wheel_road_handle.topic,
+        }
+        records = run_metadata(
+            self._setup.vehicle,
+            scenario,
+            integrator=settings.integrator,
+            dt=settings.dt,
+            tire_liftoff=settings.tire_liftoff,
+            extra=run_extras(settings, scenario, start_ns=self._start_ns, topics=topics),
+        )
+        try:
+            for name, record in records.items():
+                self._recorder.add_metadata(name, record)
+        except LogError as error:
+            raise SimParameterError(f"parameter bag_path: {error}") from None
+
+    def _record(self, handle: TopicHandle | None, message: Any, stamp_ns: int) -> Any:
+        """Record ``message``; what to publish: its CDR bytes, or itself when not recorded."""
+        if handle is None or self._recorder is None:
+            return message
+        try:
+            return self._recorder.write(handle, message, stamp_ns)
+        except LogWriteError as error:
+            self._stop_recording(error)
+            return message
+
+    def _stop_recording(self, error: LogWriteError) -> None:
+        """After a write failure: close the file as it stands and end the run."""
+        self.log_error = str(error)
+        self.get_logger().error(f"recording stopped, so the run stops: {error}")
+        self.close()
+        self.finished = True
+
+    def _record_road(self, road: SampledRoad, stamp_ns: int) -> None:
+        """Record the road that the step stamped ``stamp_ns`` and the later ones use."""
+        if self._recorder is not None:
+            self._record(self._road_handle, road_to_message(road), stamp_ns)
 
     def _emit(self) -> None:
-        """Publish (and record) the messages of the current step."""
+        """Record, then publish, the messages of the current step.
+
+        Recording the whole step before publishing any of it keeps a log made of whole steps:
+        a signal that shuts the context down makes the next publish raise, never a record.
+        """
         stamp_ns = self._start_ns + self.stepper.k * self._dt_ns
         messages = self._messages
-        messages.fill(self._outputs, distance=self.stepper.distance, stamp_ns=stamp_ns)
-        if self._clock_pub is not None:
-            self._clock_pub.publish(messages.clock)
-        self._pose_pub.publish(messages.pose)
-        self._imu_pub.publish(messages.imu)
-        self._wheels_pub.publish(messages.wheels)
+        outputs = self._outputs
+        messages.fill(outputs, distance=self.stepper.distance, stamp_ns=stamp_ns)
+        record = self._record
+        payloads = [
+            (publisher, record(handle, message, stamp_ns))
+            for publisher, message, handle in self._outgoing
+        ]
         if self._recorder is not None:
-            for publisher, message in (
-                (self._pose_pub, messages.pose),
-                (self._imu_pub, messages.imu),
-                (self._wheels_pub, messages.wheels),
-            ):
-                self._recorder.record(publisher.topic_name, message, stamp_ns)
+            rows = self._wheel_road_rows
+            rows[:, 0], rows[:, 1] = outputs.road_elevation, outputs.road_velocity
+            self._wheel_road.data = array.array("d", rows.tobytes())
+            record(self._wheel_road_handle, self._wheel_road, stamp_ns)
+        for publisher, payload in payloads:
+            publisher.publish(payload)
 
     def step_once(self) -> None:
         """Advance the model one step and publish; marks the run finished at its last step."""
+        changes = self._road_changes
+        while changes and changes[0].step <= self.stepper.k + 1:
+            self._use_road(changes.popleft().road)
         try:
             self._outputs = outputs = self.stepper.step()
         except ModelError as error:
@@ -170,6 +338,8 @@ class SimNode(Node):
         self._lifted |= outputs.lifted
         self._peak_ltr = max(self._peak_ltr, abs(float(outputs.load_transfer_ratio)))
         self._emit()
+        if self._diagnostics_steps is not None and self.stepper.k % self._diagnostics_steps == 0:
+            self.publish_diagnostics()
         if self._last_step is not None and self.stepper.k >= self._last_step:
             self.finished = True
 
@@ -206,11 +376,16 @@ class SimNode(Node):
             self.last_road_error = str(error)
             self.get_logger().warning(f"refused road_profile; road in use kept: {error}")
             return
-        self.stepper.road = road
-        self.road_updates += 1
+        self._use_road(road)
         self.get_logger().info(
             f"road_profile: {road.x.size} samples over x {road.x[0]:g}..{road.x[-1]:g} m in use"
         )
+
+    def _use_road(self, road: SampledRoad) -> None:
+        """Drive on ``road`` from the next step on, and record it with that step's stamp."""
+        self.stepper.road = road
+        self.road_updates += 1
+        self._record_road(road, self._start_ns + (self.stepper.k + 1) * self._dt_ns)
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         reason = change_refusal(self.settings, parameters)
@@ -250,9 +425,8 @@ class SimNode(Node):
         """Publish ``/diagnostics`` and start a new reporting period."""
         stamp_ns = self._start_ns + self.stepper.k * self._dt_ns
         message = diagnostics_message(self.status(), stamp_ns)
-        self._diagnostics_pub.publish(message)
-        if self._recorder is not None:
-            self._recorder.record(self._diagnostics_pub.topic_name, message, stamp_ns)
+        publisher = self._diagnostics_pub
+        publisher.publish(self._record(self._handles.get(publisher), message, stamp_ns))
         self._reported = (self.overruns, self.rejected_roads)
         self._peak_ltr = 0.0
         self._lifted[:] = False
@@ -270,43 +444,60 @@ class SimNode(Node):
         elapsed = time.perf_counter() - started
         if self.model_error:
             return EXIT_MODEL_FAILED
+        if self.log_error:
+            return EXIT_LOG_FAILED
         self.publish_diagnostics()
         self.get_logger().info(
             f"finished: {self.steps} steps ({self.steps * self.settings.dt:g} s simulated) in "
             f"{elapsed:.3f} s, {self.overruns} overruns"
         )
-        return EXIT_OK
+        return EXIT_LOG_FAILED if self.log_error else EXIT_OK
 
-    def close(self) -> None:
-        """Finish the recording, if any."""
-        if self._recorder is not None:
-            self._recorder.close()
-            self._recorder = None
+    def close(self) -> int:
+        """Finish the recording, if any (summary and index); the exit status it leaves."""
+        recorder, self._recorder = self._recorder, None
+        if recorder is None:
+            return EXIT_LOG_FAILED if self.log_error else EXIT_OK
+        try:
+            recorder.close()
+        except LogWriteError as error:
+            self.log_error = str(error)
+            self.get_logger().error(f"cannot finish the log: {error}")
+        if self.log_error:
+            self.get_logger().warning(
+                f"{recorder.path} closed as it stands, without summary and index: read_messages "
+                "reads it, ride_recover makes it complete"
+            )
+            return EXIT_LOG_FAILED
+        self.get_logger().info(f"log complete: {recorder.path}")
+        return EXIT_OK
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run ``sim_node``; SIGINT and SIGTERM stop it cleanly (exit 0)."""
+    """Run ``sim_node``; SIGINT and SIGTERM stop it cleanly (exit 0) with a complete log."""
     rclpy.init(args=args)
     node: SimNode | None = None
+    status = EXIT_OK
     try:
         node = SimNode()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        return node.run(executor)
+        status = node.run(executor)
     except SimParameterError as error:
         get_logger("sim_node").error(str(error))
-        return EXIT_BAD_PARAMETER
+        status = EXIT_BAD_PARAMETER
     except (KeyboardInterrupt, ExternalShutdownException):
-        return EXIT_OK
+        pass
     except rclpy_implementation.RCLError:
         if rclpy.ok():
             raise
-        return EXIT_OK  # a signal shut the context down while a message was being published
+        # a signal shut the context down while a message was being published
     finally:
         if node is not None:
-            node.close()
+            status = max(status, node.close())
             node.destroy_node()
         rclpy.try_shutdown()
+    return status
 
 
 if __name__ == "__main__":

@@ -8,26 +8,40 @@ timing or the outputs and are fixed at start-up.
 
 ``integrator``, ``dt`` and ``speed`` default to the scenario's values, so a scenario file alone
 describes a run; ``duration`` 0 runs until stopped (the scenario's duration is for offline runs).
+
+The node drives on the scenario's road as sampled for publication (``sample_spacing_m``), the
+road it records on ``road_profile``, so that a log holds exactly the road its states came from.
+
+Re-simulation (``resimulate_from``: a log written by ``sim_node``): the vehicle, the scenario,
+``integrator``, ``dt``, ``speed``, ``tire_liftoff``, the IMU point and the frames come from the
+log's metadata (the files and values given are not used), the road from its ``road_profile``
+messages at their recorded steps; the run is not real time and lasts the recorded number of
+steps unless ``duration`` is given. Speed changes made while the original ran are not in the
+log and are not reproduced.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import yaml
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from tractor_ride_ros.log import LogError, deserialize, read_messages, read_metadata
 from tractor_ride_ros.model import (
     INTEGRATORS,
     ModelError,
     RideSystem,
+    SampledRoad,
     Scenario,
     Stepper,
     VehicleParams,
@@ -35,8 +49,11 @@ from tractor_ride_ros.model import (
     default_config_dir,
     load_scenario,
     load_vehicle,
+    vehicle_from_mapping,
 )
+from tractor_ride_ros.model.road import DEFAULT_SAMPLE_SPACING_M
 from tractor_ride_ros.model.simulate import step_count
+from tractor_ride_ros.ros.road_message import road_from_message
 
 RUNTIME_PARAMETERS = frozenset({"speed", "max_road_samples", "max_road_elevation"})
 """Parameters that may change while the node runs; a speed change applies from the next step."""
@@ -68,6 +85,8 @@ class SimSettings:
     max_road_samples: int
     max_road_elevation: float
     diagnostics_period: float
+    overwrite: bool = False
+    resimulate_from: str = ""
 
     @property
     def dt_ns(self) -> int:
@@ -86,13 +105,29 @@ class SimSettings:
 
 
 @dataclass(frozen=True)
+class RoadChange:
+    """A road that replaces the one in use from step ``step`` on (its state is the first)."""
+
+    step: int
+    road: SampledRoad
+
+
+@dataclass(frozen=True)
 class SimSetup:
-    """Checked settings and what they load: the vehicle, the scenario and a ready stepper."""
+    """Checked settings and what they load: the vehicle, the scenario and a ready stepper.
+
+    ``road`` is the stepper's road at step 0, the scenario's sampled. ``start_ns`` and
+    ``road_changes`` are set when re-simulating a log: the stamp of its step 0 and the roads it
+    took after step 0, in order.
+    """
 
     settings: SimSettings
     vehicle: VehicleParams
     scenario: Scenario
     stepper: Stepper
+    road: SampledRoad
+    start_ns: int | None = None
+    road_changes: tuple[RoadChange, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -149,14 +184,15 @@ def _samples(value: int) -> str | None:
 def _bag_path(value: str) -> str | None:
     if not value:
         return None
-    path = Path(value)
-    if path.suffix != ".mcap":
+    if Path(value).suffix != ".mcap":
         return f"must name an .mcap file, got {value!r}"
-    if path.exists():
-        return f"{value} exists already; a log is never overwritten"
-    if not path.parent.resolve().is_dir():
-        return f"folder {path.parent} does not exist"
     return None
+
+
+def _log_file(value: str) -> str | None:
+    if not value or Path(value).is_file():
+        return None
+    return f"no such log file {value!r}"
 
 
 _FROM_SCENARIO: Any = object()
@@ -173,7 +209,13 @@ _SPECS: dict[str, _Spec] = {
     "realtime": _Spec(True, "step on a wall-clock timer; false: as fast as possible"),
     "duration": _Spec(0.0, "run length, s; 0 runs until stopped", _duration),
     "record": _Spec(True, "record the run to an MCAP log"),
-    "bag_path": _Spec("", "MCAP log file; empty: a timestamped name", _bag_path),
+    "bag_path": _Spec(
+        "", "MCAP log file; empty: bags/<scenario>_<UTC time>.mcap (working folder)", _bag_path
+    ),
+    "overwrite": _Spec(False, "replace an existing log at bag_path"),
+    "resimulate_from": _Spec(
+        "", "log of a sim_node run to simulate again on its recorded road; empty: none", _log_file
+    ),
     "tire_liftoff": _Spec(False, "tires cannot pull on the road (Fz >= 0)"),
     "imu_x": _Spec(0.0, "IMU position ahead of the CG, m", _finite),
     "imu_y": _Spec(0.0, "IMU position left of the CG, m", _finite),
@@ -240,14 +282,32 @@ def declare_sim_parameters(node: Node) -> SimSetup:
 
 
 def build_setup(values: dict[str, Any]) -> SimSetup:
-    """Check a complete set of parameter values and load what they name."""
+    """Check a complete set of parameter values and load what they name (or the log's)."""
     for name, value in values.items():
         reason = _SPECS[name].check(value)
         if reason is not None:
             raise SimParameterError(f"parameter {name}: {reason}")
+    recorded = recorded_run(values["resimulate_from"]) if values.get("resimulate_from") else None
+    if recorded is not None:
+        values = {**values, **recorded.values}
+        if not values["duration"] > 0.0:
+            values["duration"] = recorded.steps * values["dt"]
     settings = SimSettings(**values)
-    vehicle: VehicleParams = _load("vehicle_file", settings.vehicle_file, load_vehicle)
-    scenario: Scenario = _load("scenario_file", settings.scenario_file, load_scenario)
+    bag = Path(settings.bag_path) if settings.record and settings.bag_path else None
+    if bag is not None and bag.exists() and not settings.overwrite:
+        raise SimParameterError(
+            f"parameter bag_path: {settings.bag_path} exists already; a log is never "
+            "overwritten unless overwrite is true"
+        )
+    if recorded is not None:
+        vehicle, scenario = recorded.vehicle, recorded.scenario
+    else:
+        vehicle = _load("vehicle_file", settings.vehicle_file, load_vehicle)
+        scenario = _load("scenario_file", settings.scenario_file, load_scenario)
+    try:
+        road = scenario.sampled_road()
+    except ModelError as error:
+        raise SimParameterError(f"parameter scenario_file: {error}") from error
     try:
         step_count(settings.duration or settings.dt, settings.dt)
     except ModelError as error:
@@ -259,7 +319,7 @@ def build_setup(values: dict[str, Any]) -> SimSetup:
     try:
         stepper = Stepper(
             system,
-            scenario.road,
+            road,
             integrator=settings.integrator,
             dt=settings.dt,
             speed=settings.speed,
@@ -269,7 +329,125 @@ def build_setup(values: dict[str, Any]) -> SimSetup:
         )
     except ModelError as error:
         raise SimParameterError(f"parameter dt: {error}") from error
-    return SimSetup(settings, vehicle, scenario, stepper)
+    if recorded is None:
+        return SimSetup(settings, vehicle, scenario, stepper, road)
+    return SimSetup(
+        settings, vehicle, scenario, stepper, road, recorded.start_ns, recorded.road_changes
+    )
+
+
+ROAD_PROFILE_TOPIC_KEY = "road_profile_topic"
+ROAD_UNDER_WHEELS_TOPIC_KEY = "road_under_wheels_topic"
+_RUN_FLOATS = {
+    "speed": "speed_m_per_s",
+    "imu_x": "imu_x_m",
+    "imu_y": "imu_y_m",
+    "imu_z": "imu_z_m",
+}
+_RUN_STRINGS = {"odom_frame": "odom_frame", "imu_frame": "imu_frame"}
+
+
+def run_extras(
+    settings: SimSettings, scenario: Scenario, *, start_ns: int, topics: dict[str, str]
+) -> dict[str, str]:
+    """The ``run`` metadata a re-simulation needs besides :func:`run_metadata`'s own entries.
+
+    ``topics`` maps :data:`ROAD_PROFILE_TOPIC_KEY` and :data:`ROAD_UNDER_WHEELS_TOPIC_KEY` to
+    the resolved names the node records them under.
+    """
+    extras = {key: repr(float(getattr(settings, name))) for name, key in _RUN_FLOATS.items()}
+    extras.update({key: getattr(settings, name) for name, key in _RUN_STRINGS.items()})
+    extras.update(
+        start_position_m=repr(float(scenario.start_position)),
+        duration_s=repr(float(settings.duration)),
+        realtime="true" if settings.realtime else "false",
+        start_stamp_ns=str(start_ns),
+        resimulated_from=settings.resimulate_from,
+        **topics,
+    )
+    return extras
+
+
+@dataclass(frozen=True)
+class RecordedRun:
+    """What a ``sim_node`` log says about its run: enough to simulate it again exactly."""
+
+    values: dict[str, Any]
+    """Parameter values that come from the log."""
+    vehicle: VehicleParams
+    scenario: Scenario
+    """The log's scenario, with the road of step 0 as its road."""
+    start_ns: int
+    steps: int
+    road_changes: tuple[RoadChange, ...]
+
+
+def recorded_run(path: str) -> RecordedRun:
+    """Read a ``sim_node`` log's metadata and recorded roads for a re-simulation.
+
+    Raises
+    ------
+    SimParameterError
+        The log cannot be read, lacks an entry of its metadata or its road at step 0, or has a
+        road whose stamp is not on a step (``parameter resimulate_from: <path>: <reason>``).
+    """
+    try:
+        return _recorded_run(path)
+    except (LogError, ModelError, KeyError, ValueError, TypeError, yaml.YAMLError) as error:
+        reason = f"metadata entry {error} missing" if isinstance(error, KeyError) else error
+        raise SimParameterError(f"parameter resimulate_from: {path}: {reason}") from None
+
+
+def _recorded_run(path: str) -> RecordedRun:
+    metadata = read_metadata(path)
+    run = metadata["run"]
+    vehicle = vehicle_from_mapping(yaml.safe_load(metadata["vehicle"]["yaml"]), f"{path} vehicle")
+    source = yaml.safe_load(metadata["scenario"]["yaml"])
+    dt = float(run["dt_s"])
+    dt_ns, start_ns = round(dt * 1e9), int(run["start_stamp_ns"])
+    road_topic, wheels_topic = run[ROAD_PROFILE_TOPIC_KEY], run[ROAD_UNDER_WHEELS_TOPIC_KEY]
+    roads: list[RoadChange] = []
+    last_ns = start_ns
+    for message in read_messages(path, topics=(road_topic, wheels_topic)):
+        if message.topic == wheels_topic:
+            last_ns = max(last_ns, message.log_time_ns)
+            continue
+        step, rest = divmod(message.log_time_ns - start_ns, dt_ns)
+        if rest or step < 0:
+            raise ValueError(f"{road_topic} at {message.log_time_ns} ns is not on a step")
+        road = road_from_message(
+            deserialize(message.msgtype, message.data),
+            max_samples=sys.maxsize,
+            max_abs_elevation=math.inf,
+        )
+        roads.append(RoadChange(step, road))
+    if not roads or roads[0].step != 0:
+        raise ValueError(f"no {road_topic} message at step 0")
+    if last_ns <= start_ns:
+        raise ValueError(f"no step after step 0 on {wheels_topic}")
+    values: dict[str, Any] = {name: float(run[key]) for name, key in _RUN_FLOATS.items()}
+    values.update({name: run[key] for name, key in _RUN_STRINGS.items()})
+    values.update(
+        integrator=run["integrator"],
+        dt=dt,
+        tire_liftoff=run["tire_liftoff"] == "true",
+        realtime=False,
+    )
+    road_section = source.get("road", {}) if isinstance(source, dict) else {}
+    scenario = Scenario(
+        name=metadata["scenario"]["name"],
+        road=roads[0].road,
+        speed=values["speed"],
+        duration=float(run["duration_s"]) or (last_ns - start_ns) / 1e9,
+        start_position=float(run["start_position_m"]),
+        integrator=values["integrator"],
+        dt=dt,
+        sample_spacing=float(road_section.get("sample_spacing_m", DEFAULT_SAMPLE_SPACING_M)),
+        description=f"re-simulation of {path}",
+        source=source,
+    )
+    later = tuple(change for change in roads if change.step > 0)
+    return RecordedRun(values, vehicle, scenario, start_ns, (last_ns - start_ns) // dt_ns, later)
 
 
 def change_refusal(settings: SimSettings, parameters: Sequence[Parameter]) -> str | None:
@@ -302,7 +480,11 @@ def apply_changes(settings: SimSettings, parameters: Sequence[Parameter]) -> Sim
 
 __all__ = [
     "PARAMETER_NAMES",
+    "ROAD_PROFILE_TOPIC_KEY",
+    "ROAD_UNDER_WHEELS_TOPIC_KEY",
     "RUNTIME_PARAMETERS",
+    "RecordedRun",
+    "RoadChange",
     "SimParameterError",
     "SimSettings",
     "SimSetup",
@@ -310,4 +492,6 @@ __all__ = [
     "build_setup",
     "change_refusal",
     "declare_sim_parameters",
+    "recorded_run",
+    "run_extras",
 ]

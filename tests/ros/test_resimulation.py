@@ -1,0 +1,110 @@
+"""Determinism of sim_node's logs and re-simulation of a log on its recorded road."""
+
+from __future__ import annotations
+
+import signal
+from pathlib import Path
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from std_msgs.msg import Float64MultiArray
+
+from tests.ros.graph import RosGraph
+from tests.ros.probe import probe
+from tests.ros.test_sim_recording import by_topic, decoded, run_sim, sim_args, stamp_ns
+from tractor_ride_ros.model import SampledRoad
+from tractor_ride_ros.ros.recorder import Recorder
+from tractor_ride_ros.ros.road_message import ROAD_QOS, road_to_message
+from tractor_ride_ros.ros.sim_node import STATE_QOS
+
+REPRODUCED = ("/body_pose", "/imu/data", "/wheel_states", "/road_under_wheels", "/road_profile")
+
+
+def test_two_runs_without_real_time_give_logs_with_identical_values_and_stamps(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    first, second = tmp_path / "first.mcap", tmp_path / "second.mcap"
+    for log in (first, second):
+        run_sim(ros_graph, "realtime:=false", "duration:=3.0", f"bag_path:={log}")
+    rows = decoded(first)
+    assert len(rows) > 1500
+    assert decoded(second) == rows  # every topic, /diagnostics included
+
+
+def _assert_reproduced(original: Path, again: Path) -> None:
+    before, after = by_topic(decoded(original)), by_topic(decoded(again))
+    for topic in REPRODUCED:
+        assert len(after[topic]) == len(before[topic]), topic
+        assert after[topic] == before[topic], topic
+
+
+def test_a_real_time_run_with_a_road_change_is_resimulated_exactly_with_heun(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    original, again = tmp_path / "live.mcap", tmp_path / "again.mcap"
+    stamps: list[int] = []
+    x = np.array([0.0, 10.0, 10.5, 200.0])
+    road = SampledRoad(x, np.zeros(4), np.array([0.0, 0.0, 0.04, 0.04]))
+    with probe(ros_graph) as listener:
+        listener.node.create_subscription(
+            PoseStamped,
+            "body_pose",
+            lambda m: stamps.append(stamp_ns(m)),
+            STATE_QOS,
+        )
+        roads = listener.node.create_publisher(Float64MultiArray, "road_profile", ROAD_QOS)
+        process = ros_graph.start(sim_args("speed:=5.0", f"bag_path:={original}"))
+        assert listener.spin_until(lambda: len(stamps) >= 30, 20), "no body_pose in 20 s"
+        roads.publish(road_to_message(road))
+        listener.spin_until(lambda: len(stamps) >= 250, 20)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=20)
+    assert process.returncode == 0, stderr
+    recorded_roads = by_topic(decoded(original))["/road_profile"]
+    assert len(recorded_roads) == 2, "the published road was not taken and recorded"
+    start = recorded_roads[0][0]
+    assert recorded_roads[1][0] > start
+    stderr = run_sim(ros_graph, f"resimulate_from:={original}", f"bag_path:={again}")
+    assert "re-simulating" in stderr
+    _assert_reproduced(original, again)
+
+
+def test_a_run_with_exact_and_non_default_settings_is_resimulated_exactly(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    original, again = tmp_path / "exact.mcap", tmp_path / "again.mcap"
+    settings = (
+        "integrator:=exact",
+        "dt:=0.005",
+        "speed:=20.0",
+        "tire_liftoff:=true",
+        "imu_x:=1.5",
+        "imu_z:=0.4",
+        "imu_frame:=imu_front",
+    )
+    run_sim(ros_graph, "realtime:=false", "duration:=2.5", *settings, f"bag_path:={original}")
+    run_sim(ros_graph, f"resimulate_from:={original}", f"bag_path:={again}")
+    _assert_reproduced(original, again)
+    poses = by_topic(decoded(again))["/body_pose"]
+    assert [log_time for log_time, _, _ in poses] == [k * 5_000_000 for k in range(501)]
+    imu = by_topic(decoded(again))["/imu/data"]
+    assert {value["header"]["frame_id"] for _, _, value in imu} == {"imu_front"}
+
+
+def test_a_log_without_sim_node_metadata_cannot_be_resimulated(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    foreign = tmp_path / "foreign.mcap"
+    Recorder(foreign, metadata={"run": {"integrator": "heun"}}).close()
+    process = ros_graph.start(sim_args(f"resimulate_from:={foreign}", "record:=false"))
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode == 2, stderr
+    assert "Traceback" not in stderr
+    assert f"parameter resimulate_from: {foreign}: metadata entry" in stderr
+
+
+def test_a_missing_log_to_resimulate_is_refused(ros_graph: RosGraph, tmp_path: Path) -> None:
+    process = ros_graph.start(sim_args(f"resimulate_from:={tmp_path / 'nowhere.mcap'}"))
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode == 2, stderr
+    assert "parameter resimulate_from: no such log file" in stderr
