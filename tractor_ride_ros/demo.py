@@ -1,62 +1,375 @@
-"""``ride_demo``: the paper scenario run through the model, beside the paper's reported values.
+"""``ride_demo``: the paper's story end to end, from two ``sim_node`` runs to ``ride_verify``.
 
-Prints, for roll angle, pitch angle and CG vertical acceleration, the peak magnitude with its
-time and the RMS over the 10 s run, next to what the paper reports (its peaks in the text, its
-RMS values from Table 2, whose units the paper does not state).
+1. ``sim_node`` runs the built-in paper scenario (SPEC section 4) as a ROS 2 process, as fast
+   as it can, with the paper's setting (Heun, 0.01 s), and records an MCAP log.
+2. A second ``sim_node`` run records a high-fidelity reference of the same scenario: the exact
+   discretization at 0.001 s.
+3. The verifier compares them like the paper's Table 2 (reference: the exact run, candidate:
+   the Heun run) and writes JSON, a Markdown report and one plot per signal (like the paper's
+   Figures 6–8).
+4. The paper's reported values are printed beside this run's: its Table 2 RMS values (whose
+   units the paper does not state), the peaks from its text, and its percentage formula
+   applied to its own Table 2 as a check.
+
+Both children get a private ROS graph: their own ``ROS_DOMAIN_ID``,
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and ``ROS_LOG_DIR`` inside the output folder; the
+rest of the environment passes unchanged (the rclpy wheels need ``LD_LIBRARY_PATH``).
+
+Exit status: the verifier's (0 pass, 1 fail, 2 bad input); 2 also when a run fails or leaves
+no log.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import random
+import shutil
+import subprocess
+import sys
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
-import numpy as np
+from tractor_ride_ros.verify import (
+    DEFAULT_SIGNALS,
+    SIGNALS,
+    Verification,
+    VerifyError,
+    format_table,
+    percentage_difference,
+    read_signals,
+    verify_series,
+    write_json,
+    write_markdown,
+    write_plots,
+)
 
-from tractor_ride_ros.model import default_config_dir, load_scenario, load_vehicle, simulate
+PROG = "ride_demo"
+DEFAULT_OUTPUT = Path("out") / "demo"
+RUN_TIMEOUT_S = 300.0
+EXIT_BAD_INPUT = 2
+DOMAIN_IDS = range(0, 102)
+"""Domain ids that Fast DDS maps to valid ports on Linux."""
 
 
 @dataclass(frozen=True)
-class PaperValue:
-    """One signal as the paper reports it."""
+class Run:
+    """One ``sim_node`` run of the paper scenario: its log's file name and its parameters."""
 
-    label: str
-    field: str
-    unit: str
-    scale: float  # from SI to the displayed unit
-    peak: float  # displayed unit, from the paper's text
-    rms: float  # Table 2, "Proposed Model" column, unit not stated
+    title: str
+    log_name: str
+    parameters: tuple[str, ...]
+
+
+CANDIDATE = Run("the paper's setting: Heun, dt 0.01 s", "paper_heun.mcap", ())
+REFERENCE = Run(
+    "high-fidelity reference: exact discretization, dt 0.001 s",
+    "paper_exact_fine.mcap",
+    ("integrator:=exact", "dt:=0.001"),
+)
+COMMON_PARAMETERS = ("realtime:=false", "duration:=10.0")
+
+
+@dataclass(frozen=True)
+class PaperSignal:
+    """What the paper reports for one signal (peaks in the signal's display unit)."""
+
+    name: str
+    rms_proposed: float  # Table 2, "Proposed Model"; unit not stated
+    rms_trucksim: float  # Table 2, "TruckSim"; unit not stated
+    percent: float  # Table 2, "Percentage Difference (%)", as printed
+    peak: float  # peak magnitude of the proposed model, from the text
+    peak_trucksim: float | None  # TruckSim's peak magnitude, where the text gives it
 
 
 PAPER = (
-    PaperValue("roll angle", "roll", "deg", float(np.degrees(1.0)), 3.4, 0.0231),
-    PaperValue("pitch angle", "pitch", "deg", float(np.degrees(1.0)), 0.88, 0.1125),
-    PaperValue("CG vertical acceleration", "vertical_acceleration", "m/s^2", 1.0, 11.5, 0.1176),
+    PaperSignal("roll", 0.0231, 0.0239, 3.35, 3.4, None),
+    PaperSignal("pitch", 0.1125, 0.1176, 4.34, 0.88, 1.03),
+    PaperSignal("vertical_acceleration", 0.1176, 0.1227, 4.16, 11.5, 14.3),
 )
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the paper scenario and print the comparison table."""
-    parser = argparse.ArgumentParser(prog="ride_demo", description=__doc__.splitlines()[0])
-    parser.parse_args(argv)
-    config = default_config_dir()
-    vehicle = load_vehicle(config / "tractor_3axle.yaml")
-    scenario = load_scenario(config / "scenarios" / "paper_bump.yaml")
-    result = simulate(vehicle, scenario)
-    print(f"Paper scenario ({scenario.name}): {scenario.description}")
-    print(f"vehicle {vehicle.name}, integrator {result.integrator}, dt {result.dt} s\n")
-    header = f"{'signal':<34}{'peak (this model)':>24}{'peak (paper)':>14}"
-    print(f"{header}{'RMS (this model)':>18}{'RMS (paper, Table 2)':>22}")
-    for value in PAPER:
-        series = getattr(result.outputs, value.field) * value.scale
-        index = int(np.argmax(np.abs(series)))
-        rms = float(np.sqrt(np.mean(series**2)))
-        label = f"{value.label} [{value.unit}]"
-        peak = f"{abs(series[index]):.3f} at {result.time[index]:.2f} s"
-        print(f"{label:<34}{peak:>24}{value.peak:>14.2f}{rms:>18.4f}{value.rms:>22.4f}")
-    print(
-        "\nThe paper does not give its bump's shape nor the units of Table 2; the default "
-        "bump is the\nsimple 10 cm shape closest to its reported peaks (see "
-        "config/scenarios/paper_bump.yaml)."
+@dataclass(frozen=True)
+class Outputs:
+    """Where the demo writes; these files in the output folder are replaced on every run."""
+
+    folder: Path
+
+    def log(self, run: Run) -> Path:
+        """The MCAP log of ``run``."""
+        return self.folder / run.log_name
+
+    @property
+    def plots(self) -> Path:
+        """Folder of the PNG plots, one per signal."""
+        return self.folder / "plots"
+
+    @property
+    def json(self) -> Path:
+        """The verifier's JSON results."""
+        return self.folder / "verification.json"
+
+    @property
+    def report(self) -> Path:
+        """The verifier's Markdown report, linking the plots."""
+        return self.folder / "report.md"
+
+    @property
+    def ros_log(self) -> Path:
+        """``ROS_LOG_DIR`` of the children."""
+        return self.folder / "ros_log"
+
+
+class DemoError(RuntimeError):
+    """A step of the demo could not run; the message says which and why."""
+
+
+def _domain_id(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value not in DOMAIN_IDS:
+        raise argparse.ArgumentTypeError(f"must be 0 to {DOMAIN_IDS[-1]}, got {value}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the command-line parser of ``ride_demo``."""
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Run the paper scenario through sim_node twice (Heun 0.01 s; exact 0.001 s "
+        "as the reference), compare the logs with ride_verify and print the result beside the "
+        "paper's reported values.",
+        epilog="The demo's own files in the output folder (the two logs, verification.json, "
+        "report.md, plots/*.png) are replaced on every run; other files are left alone. "
+        "Exit status: 0 pass, 1 fail, 2 bad input or a failed run.",
     )
-    return 0
+    parser.add_argument(
+        "--output",
+        type=Path,
+        default=DEFAULT_OUTPUT,
+        metavar="DIR",
+        help="output folder, created if missing (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--domain-id",
+        type=_domain_id,
+        metavar="ID",
+        help="ROS_DOMAIN_ID of the runs (default: a random id from 1 to 100)",
+    )
+    return parser
+
+
+def sim_node_executable() -> str:
+    """The ``sim_node`` next to this interpreter (a venv's ``bin``), else the one on PATH."""
+    beside = Path(sys.executable).parent / "sim_node"
+    if beside.is_file():
+        return str(beside)
+    found = shutil.which("sim_node")
+    if found is None:
+        raise DemoError(f"no sim_node executable beside {sys.executable} nor on PATH")
+    return found
+
+
+def ros_environment(domain_id: int, log_dir: Path) -> dict[str, str]:
+    """The environment of this process with a private ROS graph on this host."""
+    env = dict(os.environ)
+    env.update(
+        ROS_DOMAIN_ID=str(domain_id),
+        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+        ROS_LOG_DIR=str(log_dir),
+    )
+    return env
+
+
+def sim_node_command(executable: str, run: Run, log: Path) -> list[str]:
+    """The command line of ``run``, recording to ``log``."""
+    command = [executable, "--ros-args"]
+    for parameter in (*COMMON_PARAMETERS, *run.parameters, f"bag_path:={log}"):
+        command += ["-p", parameter]
+    return command
+
+
+def record_run(run: Run, log: Path, executable: str, env: dict[str, str]) -> float:
+    """Run ``sim_node`` for ``run`` (its log lines go to this terminal); the wall time (s)."""
+    log.unlink(missing_ok=True)  # sim_node never overwrites a log
+    started = time.perf_counter()
+    try:
+        result = subprocess.run(
+            sim_node_command(executable, run, log), env=env, timeout=RUN_TIMEOUT_S, check=False
+        )
+    except subprocess.TimeoutExpired:
+        raise DemoError(f"sim_node ({run.title}) did not finish in {RUN_TIMEOUT_S:g} s") from None
+    if result.returncode != 0:
+        raise DemoError(f"sim_node ({run.title}) exited with status {result.returncode}")
+    if not log.is_file():
+        raise DemoError(f"sim_node ({run.title}) finished but wrote no log at {log}")
+    return time.perf_counter() - started
+
+
+def verify(outputs: Outputs) -> Verification:
+    """Compare the two logs and write the verifier's JSON, plots and report."""
+    names = list(DEFAULT_SIGNALS)
+    verification = verify_series(
+        read_signals(outputs.log(REFERENCE), names),
+        read_signals(outputs.log(CANDIDATE), names),
+        names,
+    )
+    write_json(verification, outputs.json)
+    plots = write_plots(verification, outputs.plots)
+    write_markdown(verification, outputs.report, plots)
+    return verification
+
+
+def columns(rows: Sequence[Sequence[str]]) -> str:
+    """Lay out ``rows`` (the first is the header) in left-aligned columns."""
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    lines = [
+        "  ".join(cell.ljust(width) for cell, width in zip(row, widths, strict=True)).rstrip()
+        for row in rows
+    ]
+    lines.insert(1, "  ".join("-" * width for width in widths))
+    return "\n".join(lines)
+
+
+def paper_comparison(verification: Verification) -> str:
+    """The paper's Table 2, its peaks and the check of its formula, beside this run's values."""
+    metrics = {item.name: item for item in verification.signals}
+    rms_rows = [
+        [
+            "Tractor Responses",
+            "Paper: Proposed",
+            "Paper: TruckSim",
+            "Paper: diff. (%)",
+            "This run: reference",
+            "This run: candidate",
+            "This run: diff. (%)",
+        ]
+    ]
+    peak_rows = [
+        [
+            "Tractor Responses",
+            "Unit",
+            "Paper: Proposed",
+            "Paper: TruckSim",
+            "This run: reference (at s)",
+            "This run: candidate (at s)",
+        ]
+    ]
+    checks = []
+    for paper in PAPER:
+        signal, ours = SIGNALS[paper.name], metrics[paper.name]
+        scale, unit = signal.display_scale, signal.display_unit
+        percent = ours.percentage_difference
+        rms_rows.append(
+            [
+                signal.label,
+                f"{paper.rms_proposed:.4f}",
+                f"{paper.rms_trucksim:.4f}",
+                f"{paper.percent:.2f}",
+                f"{ours.rms_reference * scale:.4f} {unit}",
+                f"{ours.rms_candidate * scale:.4f} {unit}",
+                "undefined" if percent is None else f"{percent:.2f}",
+            ]
+        )
+        peak_rows.append(
+            [
+                signal.label,
+                unit,
+                f"{paper.peak:g}",
+                "not given" if paper.peak_trucksim is None else f"{paper.peak_trucksim:g}",
+                f"{ours.peak_reference * scale:.3f} at {ours.peak_reference_time:.2f}",
+                f"{ours.peak_candidate * scale:.3f} at {ours.peak_candidate_time:.2f}",
+            ]
+        )
+        check = percentage_difference(paper.rms_trucksim, paper.rms_proposed)
+        checks.append(
+            f"  {signal.label}: |{paper.rms_trucksim} - {paper.rms_proposed}| / "
+            f"{paper.rms_trucksim} x 100 = {check:.2f} % (Table 2 prints {paper.percent:.2f} %)"
+        )
+    return "\n".join(
+        [
+            "RMS values: the paper's Table 2 (Proposed model against TruckSim; the paper does "
+            "not state their units)",
+            "beside this run's (reference: exact 0.001 s, candidate: Heun 0.01 s):",
+            "",
+            columns(rms_rows),
+            "",
+            "Peak magnitudes from the paper's text beside this run's signed peaks:",
+            "",
+            columns(peak_rows),
+            "",
+            "Check: the paper's formula |RMS_TruckSim - RMS_Proposed| / RMS_TruckSim x 100 "
+            "on its own Table 2 values:",
+            *checks,
+        ]
+    )
+
+
+def written(outputs: Outputs, verification: Verification) -> str:
+    """Where the demo wrote its files."""
+    plots = [str(outputs.plots / f"{item.name}.png") for item in verification.signals]
+    lines = ["Written:", f"  logs (MCAP):          {outputs.log(CANDIDATE)}"]
+    lines.append(f"                        {outputs.log(REFERENCE)}")
+    lines.append(f"  plots (Figures 6-8):  {plots[0]}")
+    lines += [f"                        {path}" for path in plots[1:]]
+    lines += [
+        f"  report (Markdown):    {outputs.report}",
+        f"  results (JSON):       {outputs.json}",
+        f"  sim_node's ROS logs:  {outputs.ros_log}",
+    ]
+    return "\n".join(lines)
+
+
+def demo(outputs: Outputs, domain_id: int) -> int:
+    """Run, verify and print; the verifier's exit status."""
+    started = time.perf_counter()
+    try:
+        outputs.ros_log.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise DemoError(f"{outputs.folder}: cannot create: {error.strerror or error}") from None
+    executable = sim_node_executable()
+    env = ros_environment(domain_id, outputs.ros_log)
+    print(
+        "The paper scenario (90 km/h, the right-side tires over a 10 cm bump, 10 s) through "
+        f"sim_node, ROS_DOMAIN_ID {domain_id}, discovery on this host only.\n"
+    )
+    for step, run in enumerate((CANDIDATE, REFERENCE), start=1):
+        log = outputs.log(run)
+        print(f"[{step}/3] sim_node, {run.title} -> {log}", flush=True)
+        print(f"      done in {record_run(run, log, executable, env):.1f} s\n")
+    print("[3/3] ride_verify: reference = the exact run, candidate = the Heun run\n")
+    verification = verify(outputs)
+    print(format_table(verification))
+    print()
+    print(paper_comparison(verification))
+    print()
+    print(written(outputs, verification))
+    status = 0 if verification.passed else 1
+    print(
+        f"\nVerdict {'PASS' if verification.passed else 'FAIL'}, exit status {status}; "
+        f"the demo took {time.perf_counter() - started:.1f} s."
+    )
+    return status
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``ride_demo``; returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:
+        return exit_.code if isinstance(exit_.code, int) else EXIT_BAD_INPUT
+    domain_id = args.domain_id if args.domain_id is not None else random.randint(1, 100)
+    try:
+        return demo(Outputs(args.output), domain_id)
+    except (DemoError, VerifyError) as error:
+        print(f"{PROG}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())
