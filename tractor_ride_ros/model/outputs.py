@@ -9,6 +9,7 @@ order of :attr:`VehicleParams.wheel_names`; per-axle fields in one of ``n_axles`
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from functools import cache
 
 import numpy as np
 
@@ -142,7 +143,7 @@ class OutputMap:
             vertical_acceleration=q_acc[..., 0],
             roll_acceleration=q_acc[..., 1],
             pitch_acceleration=q_acc[..., 2],
-            imu_specific_force=_world_to_body(part["imu_world"], q[..., 1], q[..., 2]),
+            imu_specific_force=_world_to_body(part["imu_world"], q[..., 1:3]),
             wheel_position=q[..., BODY_DOF:],
             wheel_velocity=q_rate[..., BODY_DOF:],
             road_elevation=u[..., :n_wheels],
@@ -189,27 +190,32 @@ def load_transfer_ratios(tire_load: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     vehicle with no load at all (airborne) reports 0; its tires are flagged as lifted.
     """
     load = np.asarray(tire_load, dtype=float)
-    left, right = load[..., 0::2], load[..., 1::2]
-    axle_total = right + left
-    per_axle = np.divide(
-        right - left, axle_total, out=np.zeros_like(axle_total), where=axle_total > 0
-    )
-    total = axle_total.sum(axis=-1)
-    overall = np.divide(
-        (right - left).sum(axis=-1), total, out=np.zeros_like(total), where=total > 0
-    )
-    return per_axle, overall
+    sums = load @ _side_sums(load.shape[-1])
+    half = sums.shape[-1] // 2
+    totals = sums[..., half:]
+    ratios = sums[..., :half] / np.where(totals > 0.0, totals, np.inf)
+    return ratios[..., :-1], ratios[..., -1]
 
 
-def _world_to_body(vector: np.ndarray, roll: np.ndarray, pitch: np.ndarray) -> np.ndarray:
-    """``Rᵀ v`` with ``R = Ry(pitch) Rx(roll)`` (yaw zero), for vectors ``(..., 3)``."""
-    cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
+@cache
+def _side_sums(n_wheels: int) -> np.ndarray:
+    """``(n_wheels, 2 (n_axles + 1))``: right − left and right + left per axle, then overall."""
+    n_axles = n_wheels // 2
+    sign = np.tile([-1.0, 1.0], n_axles)
+    axle = np.repeat(np.eye(n_axles), 2, axis=0)
+    sums = np.hstack([sign[:, None] * axle, sign[:, None], axle, np.ones((n_wheels, 1))])
+    sums.setflags(write=False)
+    return sums
+
+
+def _world_to_body(vector: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """``Rᵀ v`` with ``R = Ry(pitch) Rx(roll)`` (yaw zero); ``angles (..., 2)`` = roll, pitch."""
+    cos, sin = np.cos(angles), np.sin(angles)
+    cr, cp, sr, sp = cos[..., 0], cos[..., 1], sin[..., 0], sin[..., 1]
     vx, vy, vz = vector[..., 0], vector[..., 1], vector[..., 2]
-    return np.stack(
-        [
-            cp * vx - sp * vz,
-            sr * sp * vx + cr * vy + sr * cp * vz,
-            cr * sp * vx - sr * vy + cr * cp * vz,
-        ],
-        axis=-1,
-    )
+    tilted = sp * vx + cp * vz
+    body = np.empty_like(vector)
+    body[..., 0] = cp * vx - sp * vz
+    body[..., 1] = sr * tilted + cr * vy
+    body[..., 2] = cr * tilted - sr * vy
+    return body
