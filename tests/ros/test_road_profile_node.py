@@ -102,7 +102,7 @@ def test_a_missing_csv_file_stops_the_node_with_a_message_naming_it(
     missing = tmp_path / "no_such_road.csv"
     node = ros_graph.start([EXECUTABLE, "--ros-args", "-p", f"csv_file:={missing}"])
     _, stderr = node.communicate(timeout=15)
-    assert node.returncode == 1
+    assert node.returncode == 2
     assert f"{missing}: cannot read" in stderr
     assert "Traceback" not in stderr
 
@@ -112,5 +112,5 @@ def test_two_road_sources_at_once_are_refused(ros_graph: RosGraph) -> None:
         [EXECUTABLE, "--ros-args", "-p", "iso_class:=B", "-p", "csv_file:=road.csv"]
     )
     _, stderr = node.communicate(timeout=15)
-    assert node.returncode == 1
+    assert node.returncode == 2
     assert "set only one of scenario_file, csv_file, iso_class" in stderr

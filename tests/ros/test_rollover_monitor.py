@@ -174,5 +174,5 @@ def test_thresholds_out_of_order_stop_the_monitor_with_the_reason(ros_graph: Ros
         [EXECUTABLE, "--ros-args", "-p", "warn_ltr:=0.8", "-p", "error_ltr:=0.5"]
     )
     _, stderr = monitor.communicate(timeout=15)
-    assert monitor.returncode == 1
+    assert monitor.returncode == 2
     assert "error_ltr must be finite and >= warn_ltr (0.8), got 0.5" in stderr

@@ -19,10 +19,7 @@ import sys
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
-import rclpy
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray
@@ -36,6 +33,7 @@ from tractor_ride_ros.model import (
 )
 from tractor_ride_ros.model.iso8608 import iso8608_road
 from tractor_ride_ros.ros.road_message import ROAD_QOS, road_to_message
+from tractor_ride_ros.ros.spin import spin_until_stopped
 
 NODE_NAME = "road_profile_node"
 TOPIC = "road_profile"
@@ -126,23 +124,8 @@ class RoadProfileNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run the node until SIGINT/SIGTERM; exit status 1 when the parameters are refused."""
-    rclpy.init(args=args)
-    try:
-        try:
-            node = RoadProfileNode()
-        except (ModelError, ParameterException) as error:
-            print(f"{NODE_NAME}: error: {error}", file=sys.stderr)
-            return 1
-        try:
-            rclpy.spin(node)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        finally:
-            node.destroy_node()
-    finally:
-        rclpy.try_shutdown()
-    return 0
+    """Run the node until SIGINT/SIGTERM; exit status 2 when its parameters are refused."""
+    return spin_until_stopped(NODE_NAME, RoadProfileNode, args, (ModelError,))
 
 
 if __name__ == "__main__":

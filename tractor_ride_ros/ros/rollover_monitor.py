@@ -31,11 +31,8 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -44,6 +41,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool
 
 from tractor_ride_ros.model import load_transfer_ratios
+from tractor_ride_ros.ros.spin import spin_until_stopped
 
 NODE_NAME = "rollover_monitor"
 HARDWARE_ID = "tractor"
@@ -298,23 +296,8 @@ class RolloverMonitor(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run the monitor until SIGINT/SIGTERM; exit status 1 when the parameters are refused."""
-    rclpy.init(args=args)
-    try:
-        try:
-            node = RolloverMonitor()
-        except (ValueError, ParameterException) as error:
-            print(f"{NODE_NAME}: error: {error}", file=sys.stderr)
-            return 1
-        try:
-            rclpy.spin(node)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        finally:
-            node.destroy_node()
-    finally:
-        rclpy.try_shutdown()
-    return 0
+    """Run the node until SIGINT/SIGTERM; exit status 2 when its parameters are refused."""
+    return spin_until_stopped(NODE_NAME, RolloverMonitor, args, (ValueError,))
 
 
 if __name__ == "__main__":
