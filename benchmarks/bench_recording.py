@@ -18,7 +18,6 @@ Figures are medians unless labelled.
 from __future__ import annotations
 
 import argparse
-import array
 import os
 import re
 import signal
@@ -142,49 +141,55 @@ def step_breakdown(folder: Path, count: int = 3000) -> None:
         load_scenario,
         load_vehicle,
     )
-    from tractor_ride_ros.ros.messages import StateMessages
+    from tractor_ride_ros.ros.cdr import StepEncoder
     from tractor_ride_ros.ros.recorder import Recorder
-    from tractor_ride_ros.ros.sim_node import STATE_QOS, road_under_wheels_message
+    from tractor_ride_ros.ros.sim_node import STATE_QOS
 
     config = default_config_dir()
     vehicle = load_vehicle(config / "tractor_3axle.yaml")
     scenario = load_scenario(config / "scenarios" / "paper_bump.yaml")
     stepper = Stepper(RideSystem(vehicle), scenario.sampled_road(), dt=DT, speed=25.0)
-    messages = StateMessages(vehicle.wheel_names)
-    wheel_road = road_under_wheels_message(len(vehicle.wheel_names))
+    encoder = StepEncoder(vehicle.wheel_names)
     rclpy.init()
     node = rclpy.create_node("bench_recording_breakdown")
     recorder = Recorder(folder / "breakdown.mcap", metadata={})
-    outgoing = [
-        (
-            node.create_publisher(kind, topic, STATE_QOS),
-            message,
-            recorder.add_topic(f"/{topic.strip('/')}", msgtype, STATE_QOS),
-        )
-        for kind, topic, msgtype, message in (
-            (Clock, "/clock", "rosgraph_msgs/msg/Clock", messages.clock),
-            (PoseStamped, "body_pose", "geometry_msgs/msg/PoseStamped", messages.pose),
-            (Imu, "imu/data", "sensor_msgs/msg/Imu", messages.imu),
-            (JointState, "wheel_states", "sensor_msgs/msg/JointState", messages.wheels),
+    publishers = [
+        node.create_publisher(kind, topic, STATE_QOS)
+        for kind, topic in (
+            (Clock, "/clock"),
+            (PoseStamped, "body_pose"),
+            (Imu, "imu/data"),
+            (JointState, "wheel_states"),
         )
     ]
-    wheel_handle = recorder.add_topic(
-        "/road_under_wheels", "std_msgs/msg/Float64MultiArray", STATE_QOS
-    )
-    totals = dict.fromkeys(("model step", "fill", "serialize + write x5", "publish x4"), 0.0)
+    handles = [
+        recorder.add_topic(topic, msgtype, STATE_QOS)
+        for topic, msgtype in (
+            ("/clock", "rosgraph_msgs/msg/Clock"),
+            ("/body_pose", "geometry_msgs/msg/PoseStamped"),
+            ("/imu/data", "sensor_msgs/msg/Imu"),
+            ("/wheel_states", "sensor_msgs/msg/JointState"),
+            ("/road_under_wheels", "std_msgs/msg/Float64MultiArray"),
+        )
+    ]
+    totals = dict.fromkeys(("model step", "encode x5", "write x5", "publish x4"), 0.0)
     for k in range(1, count + 1):
         t0 = time.perf_counter()
         outputs = stepper.step()
         t1 = time.perf_counter()
         stamp_ns = k * 10_000_000
-        messages.fill(outputs, distance=stepper.distance, stamp_ns=stamp_ns)
+        data = [
+            encoder.clock(stamp_ns),
+            encoder.pose(outputs, stepper.distance, stamp_ns),
+            encoder.imu(outputs, stamp_ns),
+            encoder.wheel_states(outputs, stamp_ns),
+            encoder.road_under_wheels(outputs),
+        ]
         t2 = time.perf_counter()
-        data = [recorder.write(handle, message, stamp_ns) for _, message, handle in outgoing]
-        rows = np.stack((outputs.road_elevation, outputs.road_velocity), axis=-1)
-        wheel_road.data = array.array("d", rows.tobytes())
-        recorder.write(wheel_handle, wheel_road, stamp_ns)
+        for handle, raw in zip(handles, data, strict=True):
+            recorder.write_serialized(handle, raw, stamp_ns)
         t3 = time.perf_counter()
-        for (publisher, _, _), raw in zip(outgoing, data, strict=True):
+        for publisher, raw in zip(publishers, data, strict=False):
             publisher.publish(raw)
         t4 = time.perf_counter()
         for name, elapsed in zip(totals, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):

@@ -221,7 +221,7 @@ def step_breakdown(count: int = 3000) -> None:
     from sensor_msgs.msg import Imu, JointState
 
     from tractor_ride_ros.model import default_config_dir
-    from tractor_ride_ros.ros.messages import StateMessages
+    from tractor_ride_ros.ros.cdr import StepEncoder
     from tractor_ride_ros.ros.sim_parameters import build_setup
 
     config = default_config_dir()
@@ -235,30 +235,36 @@ def step_breakdown(count: int = 3000) -> None:
     }  # fmt: skip
     setup = build_setup(values)
     stepper = setup.stepper
-    messages = StateMessages(setup.vehicle.wheel_names)
+    encoder = StepEncoder(setup.vehicle.wheel_names)
     rclpy.init()
     node = rclpy.create_node("bench_breakdown")
     publishers = [
-        (node.create_publisher(kind, topic, 10), message)
-        for kind, topic, message in (
-            (PoseStamped, "body_pose", messages.pose),
-            (Imu, "imu/data", messages.imu),
-            (JointState, "wheel_states", messages.wheels),
-            (Clock, "/clock", messages.clock),
+        node.create_publisher(kind, topic, 10)
+        for kind, topic in (
+            (PoseStamped, "body_pose"),
+            (Imu, "imu/data"),
+            (JointState, "wheel_states"),
+            (Clock, "/clock"),
         )
     ]
-    totals = {"Stepper.step": 0.0, "StateMessages.fill": 0.0, "publish x4": 0.0}
+    totals = {"Stepper.step": 0.0, "StepEncoder x4": 0.0, "publish x4": 0.0}
     for k in range(count):
         t0 = time.perf_counter()
         outputs = stepper.step()
         t1 = time.perf_counter()
-        messages.fill(outputs, distance=stepper.distance, stamp_ns=k * 10_000_000)
+        stamp_ns = k * 10_000_000
+        data = (
+            encoder.pose(outputs, stepper.distance, stamp_ns),
+            encoder.imu(outputs, stamp_ns),
+            encoder.wheel_states(outputs, stamp_ns),
+            encoder.clock(stamp_ns),
+        )
         t2 = time.perf_counter()
-        for publisher, message in publishers:
-            publisher.publish(message)
+        for publisher, raw in zip(publishers, data, strict=True):
+            publisher.publish(raw)
         t3 = time.perf_counter()
         totals["Stepper.step"] += t1 - t0
-        totals["StateMessages.fill"] += t2 - t1
+        totals["StepEncoder x4"] += t2 - t1
         totals["publish x4"] += t3 - t2
     node.destroy_node()
     rclpy.try_shutdown()

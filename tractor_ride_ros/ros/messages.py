@@ -1,8 +1,8 @@
-"""ROS messages of the simulated states: body pose, IMU, wheel states, diagnostics, clock.
+"""What the simulated states' messages hold: orientation, IMU covariances, diagnostics.
 
-The state messages of :class:`StateMessages` are built once and refilled in place every step
-(the node's hot path); the three share one ``builtin_interfaces/Time`` object, so every message
-of a step carries the same ``header.stamp`` by construction.
+The per-step messages (body pose, IMU, wheel states, clock) are serialized straight from the
+model outputs by :mod:`tractor_ride_ros.ros.cdr`, with the conventions and constants here;
+``/diagnostics`` is built as an rclpy message (:func:`diagnostics_message`).
 
 Orientation is roll φ and pitch θ with yaw 0, composed ZYX (``R = Rz(0) Ry(θ) Rx(φ)``), the
 rotation the model uses for the IMU's specific force.
@@ -17,19 +17,11 @@ small variance.
 
 from __future__ import annotations
 
-import array
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState
-
-from tractor_ride_ros.model import RideOutputs
 
 ORIENTATION_VARIANCE = 1e-9
 """rad², diagonal of ``Imu.orientation_covariance``."""
@@ -54,64 +46,6 @@ def quaternion_from_roll_pitch(roll: float, pitch: float) -> tuple[float, float,
 def set_stamp(stamp: Time, stamp_ns: int) -> None:
     """Write integer nanoseconds into a ``Time`` (exact: no float on the way)."""
     stamp.sec, stamp.nanosec = divmod(stamp_ns, _NS_PER_S)
-
-
-def _diagonal(variance: float) -> np.ndarray:
-    return np.diag(np.full(3, variance)).ravel()
-
-
-class StateMessages:
-    """``body_pose``, ``imu/data`` and ``wheel_states`` of one step, refilled in place.
-
-    ``clock`` (``rosgraph_msgs/Clock``) holds the same stamp, for runs that publish ``/clock``.
-    """
-
-    def __init__(
-        self,
-        wheel_names: Sequence[str],
-        *,
-        odom_frame: str = "odom",
-        imu_frame: str = "imu_link",
-    ) -> None:
-        self.stamp = Time()
-        self.pose = PoseStamped()
-        self.pose.header.frame_id = odom_frame
-        self.pose.header.stamp = self.stamp
-        self.imu = Imu()
-        self.imu.header.frame_id = imu_frame
-        self.imu.header.stamp = self.stamp
-        self.imu.orientation_covariance = _diagonal(ORIENTATION_VARIANCE)
-        self.imu.angular_velocity_covariance = _diagonal(ANGULAR_VELOCITY_VARIANCE)
-        self.imu.linear_acceleration_covariance = _diagonal(LINEAR_ACCELERATION_VARIANCE)
-        self.wheels = JointState()
-        self.wheels.header.stamp = self.stamp
-        self.wheels.name = list(wheel_names)
-        zeros = array.array("d", bytes(8 * len(wheel_names)))
-        self.wheels.position, self.wheels.velocity, self.wheels.effort = zeros, zeros, zeros
-        self.clock = Clock()
-        self.clock.clock = self.stamp
-
-    def fill(self, outputs: RideOutputs, *, distance: float, stamp_ns: int) -> None:
-        """Copy one step's outputs (leading shape ``()``) and its stamp into the messages.
-
-        ``distance`` is the distance travelled by the CG (m), the pose's x.
-        """
-        set_stamp(self.stamp, stamp_ns)
-        roll, pitch = float(outputs.roll), float(outputs.pitch)
-        qx, qy, qz, qw = quaternion_from_roll_pitch(roll, pitch)
-        pose = self.pose.pose
-        pose.position.x = float(distance)
-        pose.position.z = float(outputs.bounce)
-        for orientation in (pose.orientation, self.imu.orientation):
-            orientation.x, orientation.y, orientation.z, orientation.w = qx, qy, qz, qw
-        rate = self.imu.angular_velocity
-        rate.x, rate.y = float(outputs.roll_rate), float(outputs.pitch_rate)
-        force = self.imu.linear_acceleration
-        force.x, force.y, force.z = outputs.imu_specific_force.tolist()
-        wheels = self.wheels
-        wheels.position = array.array("d", outputs.wheel_position.tobytes())
-        wheels.velocity = array.array("d", outputs.wheel_velocity.tobytes())
-        wheels.effort = array.array("d", outputs.tire_load.tobytes())
 
 
 @dataclass(frozen=True)
@@ -222,7 +156,6 @@ __all__ = [
     "ORIENTATION_VARIANCE",
     "WARN",
     "SimStatus",
-    "StateMessages",
     "diagnostics_message",
     "quaternion_from_roll_pitch",
     "set_stamp",

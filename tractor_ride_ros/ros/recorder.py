@@ -1,8 +1,9 @@
-"""Record rclpy messages into an MCAP log that explains itself (SPEC section 5).
+"""Record ROS messages into an MCAP log that explains itself (SPEC section 5).
 
-:class:`Recorder` serializes messages with rclpy and writes them through
-:class:`~tractor_ride_ros.log.LogWriter`, so the log layer's guarantees hold (``ros2`` profile,
-full schemas, at most ``flush_period`` of data lost on a kill, a complete file after ``close``).
+:class:`Recorder` serializes rclpy messages (or takes CDR bytes serialized elsewhere) and writes
+them through :class:`~tractor_ride_ros.log.LogWriter`, so the log layer's guarantees hold
+(``ros2`` profile, full schemas, at most ``flush_period`` of data lost on a kill, a complete
+file after ``close``).
 :func:`run_metadata` builds the metadata records ``vehicle``, ``scenario`` and ``run``.
 
 rclpy's serializer pads an empty sequence of 8-byte numbers (``float64[]``, ``int64[]``,
@@ -180,8 +181,16 @@ class Recorder:
                 "Foxglove misread; fill it (e.g. with NaN)"
             )
         data = serialize_message(msg)
-        self._writer.write(handle.channel, data, stamp_ns, stamp_ns)
+        self.write_serialized(handle, data, stamp_ns)
         return data
+
+    def write_serialized(self, handle: TopicHandle, data: bytes, stamp_ns: int) -> None:
+        """Store CDR bytes of the topic's type (zero padding, as given) at ``stamp_ns``.
+
+        For messages serialized without rclpy (:mod:`tractor_ride_ros.ros.cdr`); the bytes are
+        not checked, so they must be whole messages of ``handle.msgtype``.
+        """
+        self._writer.write(handle.channel, data, stamp_ns, stamp_ns)
 
     def close(self) -> None:
         """Finish the log (summary and index); safe to call twice."""

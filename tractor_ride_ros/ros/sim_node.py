@@ -28,6 +28,9 @@ published topic under its resolved name with its QoS, and the road in use:
   ``2 · size``), ``dim[1]`` label ``elevation_m,velocity_m_per_s`` (size 2, stride 2), ``data``
   per wheel in ``wheel_states`` name order: elevation ``zr`` (m) then its rate ``żr`` (m/s).
 
+The step's messages are serialized once, straight from the model outputs, by
+:class:`~tractor_ride_ros.ros.cdr.StepEncoder`; the same bytes are recorded and published.
+
 The metadata records ``vehicle``, ``scenario`` and ``run`` (``run_metadata`` plus what
 ``resimulate_from`` needs: see ``sim_parameters.run_extras``). A writer error at start-up is a
 bad ``bag_path``; a write failure while running (disk full) is logged with path and reason, the
@@ -40,7 +43,6 @@ it, ``bag_path`` included).
 
 from __future__ import annotations
 
-import array
 import contextlib
 import sys
 import time
@@ -62,11 +64,12 @@ from rclpy.publisher import Publisher
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 
 from tractor_ride_ros.log import LogError, LogWriteError
 from tractor_ride_ros.model import ModelError, RideOutputs, RoadError, SampledRoad
-from tractor_ride_ros.ros.messages import SimStatus, StateMessages, diagnostics_message
+from tractor_ride_ros.ros.cdr import StepEncoder
+from tractor_ride_ros.ros.messages import SimStatus, diagnostics_message
 from tractor_ride_ros.ros.recorder import Recorder, TopicHandle, default_bag_path, run_metadata
 from tractor_ride_ros.ros.road_message import ROAD_QOS, road_from_message, road_to_message
 from tractor_ride_ros.ros.sim_parameters import (
@@ -89,22 +92,9 @@ FREE_RUN_BATCH_S = 0.02
 
 ROAD_PROFILE_TOPIC = "road_profile"
 ROAD_UNDER_WHEELS_TOPIC = "road_under_wheels"
-WHEELS_LABEL = "wheels"
-WHEEL_ROAD_COLUMNS_LABEL = "elevation_m,velocity_m_per_s"
 
 EXIT_OK, EXIT_MODEL_FAILED, EXIT_BAD_PARAMETER = 0, 1, 2
 EXIT_LOG_FAILED = 1
-
-
-def road_under_wheels_message(wheel_count: int) -> Float64MultiArray:
-    """An empty ``road_under_wheels`` message with its layout (see the module docstring)."""
-    msg = Float64MultiArray()
-    msg.layout.dim = [
-        MultiArrayDimension(label=WHEELS_LABEL, size=wheel_count, stride=2 * wheel_count),
-        MultiArrayDimension(label=WHEEL_ROAD_COLUMNS_LABEL, size=2, stride=2),
-    ]
-    msg.data = array.array("d", bytes(16 * wheel_count))
-    return msg
 
 
 class SimNode(Node):
@@ -121,11 +111,9 @@ class SimNode(Node):
         self.stepper = self._setup.stepper
         settings = self.settings
         vehicle = self._setup.vehicle
-        self._messages = StateMessages(
+        self._encoder = StepEncoder(
             vehicle.wheel_names, odom_frame=settings.odom_frame, imu_frame=settings.imu_frame
         )
-        self._wheel_road = road_under_wheels_message(len(vehicle.wheel_names))
-        self._wheel_road_rows = np.zeros((len(vehicle.wheel_names), 2))
         self._axle_names = tuple(axle.name for axle in vehicle.axles)
         self._wheel_names = np.array(vehicle.wheel_names)
         self._pose_pub = self.create_publisher(PoseStamped, "body_pose", STATE_QOS)
@@ -179,16 +167,6 @@ class SimNode(Node):
             self.destroy_node()
             raise
         self._record_road(self._setup.road, self._start_ns)
-        self._outgoing = [
-            (publisher, message, self._handles.get(publisher))
-            for publisher, message in (
-                (self._clock_pub, self._messages.clock),
-                (self._pose_pub, self._messages.pose),
-                (self._imu_pub, self._messages.imu),
-                (self._wheels_pub, self._messages.wheels),
-            )
-            if publisher is not None
-        ]
         self._emit()
         if settings.realtime:
             self.create_timer(settings.diagnostics_period, self.publish_diagnostics)
@@ -278,7 +256,7 @@ class SimNode(Node):
             raise SimParameterError(f"parameter bag_path: {error}") from None
 
     def _record(self, handle: TopicHandle | None, message: Any, stamp_ns: int) -> Any:
-        """Record ``message``; what to publish: its CDR bytes, or itself when not recorded."""
+        """Record the rclpy ``message``; what to publish: its CDR bytes, or itself."""
         if handle is None or self._recorder is None:
             return message
         try:
@@ -286,6 +264,15 @@ class SimNode(Node):
         except LogWriteError as error:
             self._stop_recording(error)
             return message
+
+    def _record_serialized(self, handle: TopicHandle | None, data: bytes, stamp_ns: int) -> None:
+        """Record the CDR bytes ``data`` of a message (if recording and still able to)."""
+        if handle is None or self._recorder is None:
+            return
+        try:
+            self._recorder.write_serialized(handle, data, stamp_ns)
+        except LogWriteError as error:
+            self._stop_recording(error)
 
     def _stop_recording(self, error: LogWriteError) -> None:
         """After a write failure: close the file as it stands and end the run."""
@@ -306,21 +293,21 @@ class SimNode(Node):
         a signal that shuts the context down makes the next publish raise, never a record.
         """
         stamp_ns = self._start_ns + self.stepper.k * self._dt_ns
-        messages = self._messages
-        outputs = self._outputs
-        messages.fill(outputs, distance=self.stepper.distance, stamp_ns=stamp_ns)
-        record = self._record
+        encoder, outputs = self._encoder, self._outputs
         payloads = [
-            (publisher, record(handle, message, stamp_ns))
-            for publisher, message, handle in self._outgoing
+            (self._pose_pub, encoder.pose(outputs, self.stepper.distance, stamp_ns)),
+            (self._imu_pub, encoder.imu(outputs, stamp_ns)),
+            (self._wheels_pub, encoder.wheel_states(outputs, stamp_ns)),
         ]
+        if self._clock_pub is not None:
+            payloads.insert(0, (self._clock_pub, encoder.clock(stamp_ns)))
         if self._recorder is not None:
-            rows = self._wheel_road_rows
-            rows[:, 0], rows[:, 1] = outputs.road_elevation, outputs.road_velocity
-            self._wheel_road.data = array.array("d", rows.tobytes())
-            record(self._wheel_road_handle, self._wheel_road, stamp_ns)
-        for publisher, payload in payloads:
-            publisher.publish(payload)
+            record, handles = self._record_serialized, self._handles
+            for publisher, data in payloads:
+                record(handles[publisher], data, stamp_ns)
+            record(self._wheel_road_handle, encoder.road_under_wheels(outputs), stamp_ns)
+        for publisher, data in payloads:
+            publisher.publish(data)
 
     def step_once(self) -> None:
         """Advance the model one step and publish; marks the run finished at its last step."""

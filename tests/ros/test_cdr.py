@@ -1,0 +1,223 @@
+"""The per-step CDR encoders, checked against rclpy's and rosbags' own (de)serializers."""
+
+from __future__ import annotations
+
+from dataclasses import fields
+from typing import Any
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseStamped
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.typesys import Stores, get_typestore
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64MultiArray
+
+from tractor_ride_ros.model import (
+    RideOutputs,
+    RideSystem,
+    Stepper,
+    default_config_dir,
+    load_vehicle,
+)
+from tractor_ride_ros.model.road import Ramp, TwoTrackRoad
+from tractor_ride_ros.ros.cdr import ENCAPSULATION_HEADER, StepEncoder
+from tractor_ride_ros.ros.messages import (
+    ANGULAR_VELOCITY_VARIANCE,
+    LINEAR_ACCELERATION_VARIANCE,
+    ORIENTATION_VARIANCE,
+    quaternion_from_roll_pitch,
+)
+
+VEHICLE = load_vehicle(default_config_dir() / "tractor_3axle.yaml")
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+TYPES: dict[str, tuple[type, str]] = {
+    "clock": (Clock, "rosgraph_msgs/msg/Clock"),
+    "pose": (PoseStamped, "geometry_msgs/msg/PoseStamped"),
+    "imu": (Imu, "sensor_msgs/msg/Imu"),
+    "wheel_states": (JointState, "sensor_msgs/msg/JointState"),
+    "road_under_wheels": (Float64MultiArray, "std_msgs/msg/Float64MultiArray"),
+}
+MAX_STAMP_NS = 2**31 * 10**9 - 1  # int32 seconds
+
+
+def decode(data: bytes, kind: str) -> tuple[Any, Any]:
+    """The message as rclpy and as rosbags decode it, after checking that the bytes are clean.
+
+    rosbags re-serializes its decoding to exactly ``data`` (zero padding, nothing after the last
+    field); rclpy re-serializes its decoding to ``data`` but for padding, which it leaves
+    unzeroed: every byte where the two differ is a zero of ``data``.
+    """
+    message_type, msgtype = TYPES[kind]
+    assert data[:4] == ENCAPSULATION_HEADER
+    by_rclpy = deserialize_message(data, message_type)
+    by_rosbags = TYPESTORE.deserialize_cdr(data, msgtype)
+    assert bytes(TYPESTORE.serialize_cdr(by_rosbags, msgtype)) == data
+    again = serialize_message(by_rclpy)
+    assert len(again) == len(data)
+    assert all(ours == 0 for ours, theirs in zip(data, again, strict=True) if ours != theirs)
+    return by_rclpy, by_rosbags
+
+
+def stamp_of(stamp: Any) -> int:
+    return int(stamp.sec) * 10**9 + int(stamp.nanosec)
+
+
+def random_outputs(rng: np.random.Generator, wheel_count: int) -> RideOutputs:
+    """Outputs of one step (leading shape ``()``) with every number drawn at random."""
+    per_wheel = {
+        "wheel_position",
+        "wheel_velocity",
+        "road_elevation",
+        "road_velocity",
+        "suspension_deflection",
+        "tire_load",
+    }
+    values: dict[str, Any] = {}
+    for field in fields(RideOutputs):
+        if field.name in per_wheel:
+            shape: tuple[int, ...] = (wheel_count,)
+        elif field.name == "imu_specific_force":
+            shape = (3,)
+        elif field.name == "load_transfer_ratio_axle":
+            shape = (2,)
+        else:
+            shape = ()
+        values[field.name] = rng.normal(scale=10.0 ** rng.integers(-6, 6), size=shape)
+    values["lifted"] = values["tire_load"] <= 0.0
+    return RideOutputs(**values)
+
+
+NAMES = st.text(st.characters(codec="utf-8", exclude_characters="\0"), max_size=12)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    stamp_ns=st.integers(0, MAX_STAMP_NS),
+    distance=st.floats(-1e7, 1e7, allow_nan=False),
+    odom_frame=NAMES,
+    imu_frame=NAMES,
+    wheel_names=st.lists(NAMES, min_size=1, max_size=9),
+)
+def test_every_message_decodes_in_rclpy_and_rosbags_to_exactly_the_outputs(
+    *,
+    seed: int,
+    stamp_ns: int,
+    distance: float,
+    odom_frame: str,
+    imu_frame: str,
+    wheel_names: list[str],
+) -> None:
+    count = len(wheel_names)
+    outputs = random_outputs(np.random.default_rng(seed), count)
+    encoder = StepEncoder(wheel_names, odom_frame=odom_frame, imu_frame=imu_frame)
+    q = quaternion_from_roll_pitch(float(outputs.roll), float(outputs.pitch))
+    road_rows = np.column_stack((outputs.road_elevation, outputs.road_velocity))
+    covariances = [
+        np.diag(np.full(3, variance)).ravel()
+        for variance in (
+            ORIENTATION_VARIANCE,
+            ANGULAR_VELOCITY_VARIANCE,
+            LINEAR_ACCELERATION_VARIANCE,
+        )
+    ]
+    for clock in decode(encoder.clock(stamp_ns), "clock"):
+        assert stamp_of(clock.clock) == stamp_ns
+    for pose in decode(encoder.pose(outputs, distance, stamp_ns), "pose"):
+        assert stamp_of(pose.header.stamp) == stamp_ns
+        assert pose.header.frame_id == odom_frame
+        position, orientation = pose.pose.position, pose.pose.orientation
+        assert (position.x, position.y, position.z) == (distance, 0.0, float(outputs.bounce))
+        assert (orientation.x, orientation.y, orientation.z, orientation.w) == q
+    for imu in decode(encoder.imu(outputs, stamp_ns), "imu"):
+        assert stamp_of(imu.header.stamp) == stamp_ns
+        assert imu.header.frame_id == imu_frame
+        orientation, rate = imu.orientation, imu.angular_velocity
+        assert (orientation.x, orientation.y, orientation.z, orientation.w) == q
+        assert (rate.x, rate.y, rate.z) == (
+            float(outputs.roll_rate),
+            float(outputs.pitch_rate),
+            0.0,
+        )
+        force = imu.linear_acceleration
+        np.testing.assert_array_equal((force.x, force.y, force.z), outputs.imu_specific_force)
+        for covariance, expected in zip(
+            (
+                imu.orientation_covariance,
+                imu.angular_velocity_covariance,
+                imu.linear_acceleration_covariance,
+            ),
+            covariances,
+            strict=True,
+        ):
+            np.testing.assert_array_equal(np.asarray(covariance), expected)
+    for wheels in decode(encoder.wheel_states(outputs, stamp_ns), "wheel_states"):
+        assert stamp_of(wheels.header.stamp) == stamp_ns
+        assert wheels.header.frame_id == ""
+        assert list(wheels.name) == wheel_names
+        np.testing.assert_array_equal(np.asarray(wheels.position), outputs.wheel_position)
+        np.testing.assert_array_equal(np.asarray(wheels.velocity), outputs.wheel_velocity)
+        np.testing.assert_array_equal(np.asarray(wheels.effort), outputs.tire_load)
+    for road in decode(encoder.road_under_wheels(outputs), "road_under_wheels"):
+        dims = [(d.label, d.size, d.stride) for d in road.layout.dim]
+        assert dims == [("wheels", count, 2 * count), ("elevation_m,velocity_m_per_s", 2, 2)]
+        assert road.layout.data_offset == 0
+        np.testing.assert_array_equal(np.asarray(road.data).reshape(count, 2), road_rows)
+
+
+def _stepper(road: TwoTrackRoad | None = None) -> Stepper:
+    return Stepper(RideSystem(VEHICLE), road or TwoTrackRoad(), speed=10.0)
+
+
+def test_at_rest_the_imu_reads_plus_g_on_z_and_the_wheels_their_static_loads() -> None:
+    encoder = StepEncoder(VEHICLE.wheel_names)
+    outputs = _stepper().output()
+    imu, _ = decode(encoder.imu(outputs, 0), "imu")
+    acceleration = imu.linear_acceleration
+    assert (acceleration.x, acceleration.y) == pytest.approx((0.0, 0.0), abs=1e-9)
+    assert acceleration.z == pytest.approx(VEHICLE.gravity, rel=1e-9)
+    assert imu.orientation.w == 1.0
+    _, wheels = decode(encoder.wheel_states(outputs, 0), "wheel_states")
+    np.testing.assert_allclose(wheels.effort, RideSystem(VEHICLE).static_tire_load)
+    assert sum(wheels.effort) == pytest.approx(VEHICLE.total_mass * VEHICLE.gravity)
+
+
+def test_frames_and_joint_names_follow_the_spec() -> None:
+    encoder = StepEncoder(VEHICLE.wheel_names)
+    outputs = _stepper().output()
+    pose, _ = decode(encoder.pose(outputs, 0.0, 0), "pose")
+    imu, _ = decode(encoder.imu(outputs, 0), "imu")
+    _, wheels = decode(encoder.wheel_states(outputs, 0), "wheel_states")
+    assert pose.header.frame_id == "odom"
+    assert imu.header.frame_id == "imu_link"
+    assert wheels.name == [
+        "axle1_left",
+        "axle1_right",
+        "axle2_left",
+        "axle2_right",
+        "axle3_left",
+        "axle3_right",
+    ]
+
+
+def test_a_ramp_under_the_right_track_shows_in_the_roll_and_under_the_wheels() -> None:
+    stepper = _stepper(TwoTrackRoad(right=Ramp(start_m=0.5, height_m=0.05, length_m=0.5)))
+    for _ in range(20):
+        outputs = stepper.step()
+    assert float(outputs.roll) < 0.0  # the right track rose
+    encoder = StepEncoder(VEHICLE.wheel_names)
+    pose, _ = decode(encoder.pose(outputs, stepper.distance, 200_000_000), "pose")
+    assert pose.pose.position.x == pytest.approx(20 * 0.01 * 10.0)
+    assert pose.pose.orientation.x < 0.0
+    _, road = decode(encoder.road_under_wheels(outputs), "road_under_wheels")
+    right = VEHICLE.wheel_names.index("axle1_right")
+    assert road.data[2 * right] == float(outputs.road_elevation[right]) > 0.0
+
+
+def test_a_vehicle_without_wheels_is_refused() -> None:
+    with pytest.raises(ValueError, match="wheel_names"):
+        StepEncoder([])
