@@ -30,6 +30,7 @@ import rclpy
 import yaml
 from mcap.records import Channel
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -52,6 +53,9 @@ DEFAULT_QOS = QoSProfile(
 """QoS of a topic whose recorded offered QoS is missing or unreadable."""
 
 EXIT_OK, EXIT_LOG_FAILED, EXIT_BAD_PARAMETER = 0, 1, 2
+
+ACK_TIMEOUT_S = 2.0
+"""At the end of a log, the longest wait (s) for subscribers to acknowledge the last messages."""
 
 
 class ReplayError(ValueError):
@@ -222,6 +226,8 @@ class ReplayNode(Node):
             if not finished:
                 return False
             if not self.settings.loop:
+                for publisher in publishers:  # reliable topics: let the last ones arrive
+                    publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
                 return True
             start = time.monotonic()
             self._last_clock_ns = None
