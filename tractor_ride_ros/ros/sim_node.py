@@ -55,6 +55,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.logging import get_logger
@@ -86,6 +87,9 @@ STATE_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=10
 )
 """QoS of the state topics, ``/diagnostics`` and ``/clock``."""
+
+ACK_TIMEOUT_S = 2.0
+"""At the end of a run, the longest wait (s) for subscribers to acknowledge the last steps."""
 
 FREE_RUN_BATCH_S = 0.02
 """Without real time, wall time (s) of stepping between two turns of the executor."""
@@ -438,6 +442,8 @@ class SimNode(Node):
             f"finished: {self.steps} steps ({self.steps * self.settings.dt:g} s simulated) in "
             f"{elapsed:.3f} s, {self.overruns} overruns"
         )
+        for publisher in self.publishers:  # subscribers get the run's last steps too
+            publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
         return EXIT_LOG_FAILED if self.log_error else EXIT_OK
 
     def close(self) -> int:
