@@ -115,13 +115,12 @@ def main() -> None:
     fine = simulate(system, scenario, integrator="exact", dt=dt / 64)
     reference = np.stack([getattr(fine.outputs, name)[::64] for name in SIGNALS])
 
+    def run_package(integrator: str) -> np.ndarray:
+        outputs = simulate(system, scenario, integrator=integrator).outputs
+        return np.stack([getattr(outputs, name) for name in SIGNALS])
+
     contenders: dict[str, Callable[[], np.ndarray]] = {
-        name: (
-            lambda name=name: np.stack(
-                [getattr(simulate(system, scenario, integrator=name).outputs, s) for s in SIGNALS]
-            )
-        )
-        for name in ("heun", "rk4", "exact")
+        name: (lambda name=name: run_package(name)) for name in ("heun", "rk4", "exact")
     }
     contenders["solve_ivp RK45 rtol 1e-6"] = lambda: run_solve_ivp(system, scenario, times)
     contenders["lsim (foh)"] = lambda: run_lsim(system, scenario, times)

@@ -14,10 +14,12 @@ from tractor_ride_ros.log.errors import (
     LogWriteError,
 )
 from tractor_ride_ros.log.reader import (
+    ChannelInfo,
     LogMessage,
     deserialize,
     message_class,
     message_counts,
+    read_channels,
     read_messages,
     read_metadata,
     read_topics,
@@ -27,6 +29,7 @@ from tractor_ride_ros.log.schemas import ros2msg_schema
 from tractor_ride_ros.log.writer import LogWriter, qos_profile_yaml
 
 __all__ = [
+    "ChannelInfo",
     "LogError",
     "LogExistsError",
     "LogMessage",
@@ -40,6 +43,7 @@ __all__ = [
     "message_class",
     "message_counts",
     "qos_profile_yaml",
+    "read_channels",
     "read_messages",
     "read_metadata",
     "read_topics",

@@ -13,7 +13,7 @@ import importlib
 import os
 import struct
 import warnings
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -56,15 +56,6 @@ class ScanResult:
     stop_reason: str = ""
     bytes_read: int = 0
     messages: int = 0
-
-    def topic_types(self) -> dict[str, str]:
-        """Topic → message type of every channel seen."""
-        return {
-            channel.topic: self.schemas[channel.schema_id].name
-            if channel.schema_id in self.schemas
-            else ""
-            for channel in self.channels.values()
-        }
 
     def warn_if_truncated(self) -> None:
         """Issue a ``LogTruncatedWarning`` when the scan did not reach the footer."""
@@ -185,19 +176,40 @@ def read_summary(path: str | os.PathLike[str]) -> Summary | None:
             return None
 
 
-def read_topics(path: str | os.PathLike[str]) -> dict[str, str]:
-    """Topic → message type (``pkg/msg/Name``) of every channel in the log."""
+@dataclass(frozen=True, slots=True)
+class ChannelInfo:
+    """One recorded topic: its ``pkg/msg/Name`` type and the channel's metadata.
+
+    rosbag2's metadata holds ``offered_qos_profiles``, the publisher's QoS as YAML text.
+    """
+
+    msgtype: str
+    metadata: Mapping[str, str]
+
+
+def read_channels(path: str | os.PathLike[str]) -> dict[str, ChannelInfo]:
+    """Topic → type and metadata of every channel (from the summary, or a scan if truncated)."""
     summary = read_summary(path)
     if summary is not None and summary.channels:
-        return {
-            channel.topic: summary.schemas[channel.schema_id].name
-            for channel in summary.channels.values()
-        }
-    result = ScanResult(Path(path))
-    for _ in scan_records(path, result):
-        pass
-    result.warn_if_truncated()
-    return result.topic_types()
+        schemas, channels = summary.schemas, summary.channels
+    else:
+        result = ScanResult(Path(path))
+        for _ in scan_records(path, result):
+            pass
+        result.warn_if_truncated()
+        schemas, channels = result.schemas, result.channels
+    return {
+        channel.topic: ChannelInfo(
+            schemas[channel.schema_id].name if channel.schema_id in schemas else "",
+            dict(channel.metadata),
+        )
+        for channel in channels.values()
+    }
+
+
+def read_topics(path: str | os.PathLike[str]) -> dict[str, str]:
+    """Topic → message type (``pkg/msg/Name``) of every channel in the log."""
+    return {topic: channel.msgtype for topic, channel in read_channels(path).items()}
 
 
 def read_metadata(path: str | os.PathLike[str]) -> dict[str, dict[str, str]]:

@@ -28,7 +28,6 @@ from pathlib import Path
 
 import rclpy
 import yaml
-from mcap.records import Channel
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException, ParameterUninitializedException
@@ -39,8 +38,7 @@ from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from tractor_ride_ros.log import LogError, message_class, read_messages
-from tractor_ride_ros.log.reader import ScanResult, read_summary, scan_records
+from tractor_ride_ros.log import ChannelInfo, LogError, message_class, read_channels, read_messages
 
 NODE_NAME = "replay_node"
 CLOCK_TOPIC = "/clock"
@@ -96,26 +94,16 @@ class RecordedTopic:
 
 def recorded_topics(path: str) -> dict[str, RecordedTopic]:
     """Topic → type and QoS of every channel of a log (summary, or a scan if truncated)."""
-    summary = read_summary(path)
-    if summary is not None and summary.channels:
-        schemas, channels = summary.schemas, summary.channels
-    else:
-        result = ScanResult(Path(path))
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # the replay itself warns about truncation
-            for _ in scan_records(path, result):
-                pass
-        schemas, channels = result.schemas, result.channels
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the replay itself warns about truncation
+        channels = read_channels(path)
     return {
-        channel.topic: RecordedTopic(
-            schemas[channel.schema_id].name if channel.schema_id in schemas else "",
-            recorded_qos(channel),
-        )
-        for channel in channels.values()
+        topic: RecordedTopic(channel.msgtype, recorded_qos(channel))
+        for topic, channel in channels.items()
     }
 
 
-def recorded_qos(channel: Channel) -> QoSProfile:
+def recorded_qos(channel: ChannelInfo) -> QoSProfile:
     """The first offered QoS profile stored with ``channel``, or :data:`DEFAULT_QOS`."""
     try:
         profile = yaml.safe_load(channel.metadata.get("offered_qos_profiles", ""))[0]
