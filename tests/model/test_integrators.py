@@ -13,7 +13,7 @@ from tractor_ride_ros.model import (
     make_integrator,
     simulate,
 )
-from tractor_ride_ros.model.road import Haversine, TwoTrackRoad
+from tractor_ride_ros.model.road import Haversine, TwoTrackRoad, on_tracks_of
 
 
 class GaussianBump:
@@ -29,6 +29,9 @@ class GaussianBump:
         u = (np.asarray(x) - 8.0) / 1.5
         right = 0.05 * np.exp(-(u**2)) * (-2.0 * u / 1.5)
         return np.stack([np.zeros_like(right), right], axis=-1)
+
+    def on_tracks(self, x: np.ndarray, track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return on_tracks_of(self, x, track)
 
 
 def _smooth_run(integrator: str, dt: float) -> np.ndarray:

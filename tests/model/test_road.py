@@ -359,3 +359,20 @@ def test_bad_road_config_is_refused_naming_the_key(
 ) -> None:
     with pytest.raises(ConfigError, match=message):
         road_from_config(_config(data), tmp_path)
+
+
+@given(
+    st.lists(st.floats(-0.2, 0.2), min_size=3, max_size=12),
+    arrays(np.float64, 20, elements=st.floats(-5.0, 20.0)),
+)
+def test_on_tracks_gives_each_point_the_elevation_and_slope_of_its_own_track(
+    heights: list[float], points: np.ndarray
+) -> None:
+    x = np.arange(len(heights), dtype=float) * 1.5
+    sampled = SampledRoad(x, np.array(heights), -np.array(heights[::-1]))
+    knots = np.concatenate([points, x])  # exactly on the samples too
+    track = np.arange(knots.size) % 2
+    for road in (sampled, TwoTrackRoad(right=Trapezoid(2.0, 0.1, 1.0, 3.0, 1.0))):
+        elevation, slope = road.on_tracks(knots, track)
+        np.testing.assert_allclose(elevation, road.elevation(knots)[np.arange(knots.size), track])
+        np.testing.assert_array_equal(slope, road.slope(knots)[np.arange(knots.size), track])

@@ -43,6 +43,13 @@ class RoadProfile(Protocol):
         """Slopes dz/dx of the same shape as :meth:`elevation`; 0 where flat or beyond the ends."""
         ...
 
+    def on_tracks(self, x: np.ndarray, track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Elevation and slope of each point ``x`` on its own ``track`` (0 left, 1 right).
+
+        What the wheels need, in one call: ``x`` and ``track`` broadcast together.
+        """
+        ...
+
     @property
     def extent(self) -> tuple[float, float]:
         """The x range (m) that holds the features; beyond it the end elevations hold."""
@@ -87,6 +94,7 @@ class SampledRoad:
     x: np.ndarray
     z_left: np.ndarray
     z_right: np.ndarray
+    _tracks: np.ndarray = field(init=False, repr=False)
     _slopes: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -105,6 +113,8 @@ class SampledRoad:
                 raise RoadError(f"{name} must have the same length as x ({x.size}), got {z.size}")
             object.__setattr__(self, name, z)
         tracks = np.column_stack((self.z_left, self.z_right))
+        tracks.setflags(write=False)
+        object.__setattr__(self, "_tracks", tracks)
         segment_slopes = np.diff(tracks, axis=0) / np.diff(x)[:, None]
         # Padded with the level road beyond each end, indexed by searchsorted(x, ., "right").
         padded = np.vstack((np.zeros((1, 2)), segment_slopes, np.zeros((1, 2))))
@@ -149,6 +159,16 @@ class SampledRoad:
         """Slope of the segment that holds x (the right one at a sample); 0 beyond the ends."""
         index = np.searchsorted(self.x, np.asarray(x, dtype=np.float64), side="right")
         return self._slopes[index]
+
+    def on_tracks(self, x: np.ndarray, track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Elevation and slope on each point's track, from one search of the samples."""
+        x = np.asarray(x, dtype=np.float64)
+        index = np.searchsorted(self.x, x, side="right")
+        slope = self._slopes[index, track]
+        knot = np.maximum(index - 1, 0)
+        # Before the first sample the slope is 0, so the first elevation holds.
+        elevation = self._tracks[knot, track] + slope * (x - self.x[knot])
+        return elevation, slope
 
 
 class TrackShape(Protocol):
@@ -387,6 +407,10 @@ class TwoTrackRoad:
         """Exact slopes, ``x.shape + (2,)``."""
         return np.stack((self.left.slope(x), self.right.slope(x)), axis=-1)
 
+    def on_tracks(self, x: np.ndarray, track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Exact elevation and slope of each point on its own track."""
+        return on_tracks_of(self, x, track)
+
     @property
     def extent(self) -> tuple[float, float]:
         """Union of the tracks' extents, or :data:`FLAT_EXTENT` if neither has features."""
@@ -399,6 +423,16 @@ class TwoTrackRoad:
     def breakpoints(self) -> tuple[float, ...]:
         """Both tracks' breakpoints, sorted."""
         return tuple(sorted({*self.left.breakpoints, *self.right.breakpoints}))
+
+
+def on_tracks_of(
+    road: RoadProfile, x: np.ndarray, track: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`RoadProfile.on_tracks` from :meth:`~RoadProfile.elevation` and ``slope``."""
+    x = np.asarray(x, dtype=np.float64)
+    pick = np.broadcast_to(np.asarray(track), x.shape)[..., None]
+    elevation = np.take_along_axis(road.elevation(x), pick, axis=-1)[..., 0]
+    return elevation, np.take_along_axis(road.slope(x), pick, axis=-1)[..., 0]
 
 
 def sample_road(road: RoadProfile, spacing: float) -> SampledRoad:

@@ -19,7 +19,6 @@ class WheelRoad:
     def __init__(self, vehicle: VehicleParams) -> None:
         self.offsets = vehicle.wheel_x[0] - vehicle.wheel_x
         self.track = np.tile([0, 1], len(vehicle.axles))
-        self.wheels = np.arange(self.offsets.size)
 
     def positions(self, front: np.ndarray) -> np.ndarray:
         """Road coordinates of the wheels ``(..., n_wheels)`` for front positions ``(...)``."""
@@ -29,8 +28,6 @@ class WheelRoad:
         self, road: RoadProfile, front: np.ndarray, speed: np.ndarray | float
     ) -> np.ndarray:
         """``[zr, żr]`` of shape ``(..., 2 n_wheels)``; ``żr = speed · dz/dx`` (m/s)."""
-        positions = self.positions(front)
-        elevation = road.elevation(positions)[..., self.wheels, self.track]
-        slope = road.slope(positions)[..., self.wheels, self.track]
+        elevation, slope = road.on_tracks(self.positions(front), self.track)
         velocity = np.asarray(speed, dtype=float)[..., None] * slope
         return np.concatenate([elevation, velocity], axis=-1)
