@@ -13,7 +13,7 @@ from tractor_ride_ros.model import (
     make_integrator,
     simulate,
 )
-from tractor_ride_ros.model.road import Haversine, TwoTrackRoad, on_tracks_of
+from tractor_ride_ros.model.road import Haversine, Trapezoid, TwoTrackRoad, on_tracks_of
 
 
 class GaussianBump:
@@ -127,3 +127,20 @@ def test_the_doubling_scan_equals_stepping_one_step_at_a_time() -> None:
     stepped = simulate(vehicle, gentle, integrator="exact", tire_liftoff=True)
     assert not stepped.outputs.lifted.any()
     np.testing.assert_allclose(scanned.states, stepped.states, rtol=0, atol=1e-12)
+
+
+def test_exact_with_lift_off_converges_at_second_order_and_matches_heuns_accuracy() -> None:
+    vehicle = table1_vehicle()
+    bump = Trapezoid(start_m=5.0, height_m=0.1, ramp_up_m=2.0, plateau_m=12.0, ramp_down_m=2.0)
+    harsh = scenario(TwoTrackRoad(right=bump), speed=40.0, duration=2.0)
+    fine = simulate(vehicle, harsh, integrator="rk4", dt=1e-4, tire_liftoff=True).outputs
+    assert fine.lifted.any()
+
+    def error(integrator: str, dt: float) -> float:
+        out = simulate(vehicle, harsh, integrator=integrator, dt=dt, tire_liftoff=True).outputs
+        return float(np.abs(out.roll - fine.roll[:: round(dt / 1e-4)]).max())
+
+    errors = [error("exact", dt) for dt in (0.01, 0.005, 0.0025)]
+    overall_order = np.log2(errors[0] / errors[-1]) / 2.0
+    assert overall_order > 1.6, f"errors {errors}"
+    assert errors[0] < 3.0 * error("heun", 0.01)

@@ -10,8 +10,9 @@ A step that makes an explicit method unstable for the given vehicle is refused w
 :class:`StabilityError`, naming the offending mode and the largest stable step.
 
 Tire lift-off (``wheel_force``) adds, per wheel, the upward force that stops a tire from pulling
-on the road. The explicit methods evaluate it at every stage; ``exact`` holds its value from the
-start of the step (zero-order hold), which keeps the step exact whenever no tire is lifted.
+on the road. The explicit methods evaluate it at every stage. ``exact`` takes it linear over the
+step between its value at the start and at a predicted end (a predictor–corrector on the force
+alone, second order), which keeps the step exact whenever no tire is lifted.
 """
 
 from __future__ import annotations
@@ -34,7 +35,11 @@ STABILITY_MARGIN = 1e-12
 
 
 class Integrator:
-    """Base of the fixed-step integrators; subclasses define ``stages`` and ``step``."""
+    """Base of the fixed-step integrators; subclasses define ``stages`` and ``step``.
+
+    ``stages`` are the fractions of the step where the road is sampled; the last is 1.0, the
+    step's end, whose road input the outputs of the new state use.
+    """
 
     name: ClassVar[str]
     stages: ClassVar[tuple[float, ...]]
@@ -171,14 +176,9 @@ class Exact(Integrator):
         if np.any(velocity_input):  # tire damping: żr is the hold's slope
             change = change + self._hold_integrals(velocity_input)[1]
         self.gamma_change = change / self.dt  # multiplies zr_{k+1} - zr_k
-        self._gamma_force: np.ndarray | None = None
-
-    @property
-    def gamma_force(self) -> np.ndarray:
-        """Response to a wheel force held over the step (built on first use: lift-off only)."""
-        if self._gamma_force is None:
-            self._gamma_force = self._hold_integrals(self.system.b_wheel_force)[1]
-        return self._gamma_force
+        # Lift-off: response to a wheel force held over the step, and to its change.
+        _, self.gamma_force, force_ramp = self._hold_integrals(system.b_wheel_force)
+        self.gamma_force_change = force_ramp / self.dt
 
     def _hold_integrals(self, inputs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``Φ``, ``Γ1`` (held input) and ``Γ2`` (ramp) for ``inputs``, from one expm."""
@@ -197,13 +197,20 @@ class Exact(Integrator):
     def step(
         self, x: np.ndarray, u: np.ndarray, wheel_force: WheelForce | None = None
     ) -> np.ndarray:
-        """One exact step; the lift-off force, if any, is held from the start of the step."""
+        """One exact step; a lift-off force, if any, is taken linear over the step.
+
+        The force at the end comes from the end state predicted with the force held, so a step
+        with no tire lifted at either end is the exact step.
+        """
         n_wheels = self.system.n_wheels
         zr_start, zr_end = u[..., 0, :n_wheels], u[..., 1, :n_wheels]
         x_next = x @ self.phi.T + self.forcing(zr_start, zr_end)
-        if wheel_force is not None:
-            x_next = x_next + wheel_force(x, u[..., 0, :]) @ self.gamma_force.T
-        return x_next
+        if wheel_force is None:
+            return x_next
+        force_start = wheel_force(x, u[..., 0, :])
+        held = force_start @ self.gamma_force.T
+        force_end = wheel_force(x_next + held, u[..., 1, :])
+        return x_next + held + (force_end - force_start) @ self.gamma_force_change.T
 
     def propagate(self, x0: np.ndarray, zr: np.ndarray) -> np.ndarray:
         """All states of linear runs: ``x0 (..., n)``, elevations ``zr (..., N+1, n_wheels)``.

@@ -159,8 +159,8 @@ class OutputMap:
 class LiftoffForce:
     """Upward force that cancels a tire's pull on the road: ``max(0, −Fz_linear)`` per wheel."""
 
-    def __init__(self, system: RideSystem) -> None:
-        self._outputs = OutputMap(system)
+    def __init__(self, outputs: OutputMap) -> None:
+        self._outputs = outputs
 
     def __call__(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Correction force (N) for states ``x`` and road input ``u``."""

@@ -14,7 +14,7 @@ import numpy as np
 
 from tractor_ride_ros.model.errors import ModelError
 from tractor_ride_ros.model.integrators import Exact, Integrator, make_integrator
-from tractor_ride_ros.model.outputs import LiftoffForce, RideOutputs, compute_outputs
+from tractor_ride_ros.model.outputs import LiftoffForce, OutputMap, RideOutputs, compute_outputs
 from tractor_ride_ros.model.params import VehicleParams
 from tractor_ride_ros.model.road_input import WheelRoad
 from tractor_ride_ros.model.scenario import Scenario
@@ -203,7 +203,7 @@ def _step_through(
 ) -> np.ndarray:
     """States ``(runs, n+1, n_states)`` stepped one by one from the road at each stage."""
     runs, steps = stage_inputs.shape[:2]
-    wheel_force = LiftoffForce(integrator.system) if tire_liftoff else None
+    wheel_force = LiftoffForce(OutputMap(integrator.system)) if tire_liftoff else None
     states = np.zeros((runs, steps + 1, integrator.system.n_states))
     x = states[:, 0]
     for k in range(steps):

@@ -49,8 +49,8 @@ class Stepper:
         self.speed = speed
         self.imu_point = imu_point
         self.tire_liftoff = tire_liftoff
-        self._wheel_force = LiftoffForce(system) if tire_liftoff else None
         self._output_map = OutputMap(system, imu_point=imu_point, tire_liftoff=tire_liftoff)
+        self._wheel_force = LiftoffForce(self._output_map) if tire_liftoff else None
         self._wheel_road = WheelRoad(system.vehicle)
         self.start_position = float(start_position)
         self.position = self.start_position
@@ -92,8 +92,7 @@ class Stepper:
         self.state = self.integrator.step(self.state, stages, self._wheel_force)
         self.position += advance
         self.k += 1
-        end = stages[-1] if self.integrator.stages[-1] == 1.0 else self.road_input(self.position)
-        return self._outputs(end)
+        return self._outputs(stages[-1])  # every integrator's last stage is the step's end
 
     def _outputs(self, u: np.ndarray) -> RideOutputs:
         out = self._output_map(self.state, u)
