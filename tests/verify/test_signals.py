@@ -54,6 +54,18 @@ def test_load_transfer_ratio_is_positive_when_load_moves_to_the_right():
     assert load_transfer_ratio("ltr", loads)[0] == pytest.approx(20.0 / 120.0)
 
 
+def test_an_axle_without_load_has_a_load_transfer_ratio_of_zero_as_in_the_model():
+    loads = {
+        f"axle{axle}_{side}": np.array([0.0 if axle == 2 else 10.0, 10.0])
+        for axle in (1, 2, 3)
+        for side in ("left", "right")
+    }
+    loads["axle1_right"] = np.array([30.0, 10.0])
+    assert load_transfer_ratio("ltr_axle2", loads).tolist() == [0.0, 0.0]
+    assert load_transfer_ratio("ltr_axle1", loads)[0] == pytest.approx(0.5)
+    assert load_transfer_ratio("ltr", loads)[0] == pytest.approx(20.0 / 60.0)
+
+
 def test_unknown_signal_names_are_refused_with_the_name():
     assert signal_names("roll, pitch") == ["roll", "pitch"]
     with pytest.raises(VerifyError, match="'yaw'"):

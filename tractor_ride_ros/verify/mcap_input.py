@@ -147,11 +147,7 @@ def _series(path: Path, name: str, buffers: dict[str, _TopicBuffer]) -> TimeSeri
     elif topic == POSE_TOPIC:
         data = values[:, 0].copy()
     elif is_ltr(name):
-        loads = {wheel: values[:, i] for i, wheel in enumerate(WHEELS)}
-        try:
-            data = load_transfer_ratio(name, loads)
-        except VerifyError as error:
-            raise VerifyError(f"{path}: {error}") from None
+        data = load_transfer_ratio(name, {wheel: values[:, i] for i, wheel in enumerate(WHEELS)})
     else:
         data = values[:, WHEELS.index(name.removeprefix("tire_load_"))].copy()
     return TimeSeries(name, time, data, str(path))

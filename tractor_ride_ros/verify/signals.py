@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from tractor_ride_ros.model import load_transfer_ratios
 from tractor_ride_ros.verify.errors import VerifyError
 
 GRAVITY = 9.80665
@@ -139,17 +140,18 @@ def vertical_acceleration(
 def load_transfer_ratio(name: str, loads: dict[str, NDArray[np.float64]]) -> NDArray[np.float64]:
     """Compute the load transfer ratio ``name`` (``ltr``, ``ltr_axle<i>``) from the tire loads.
 
-    Raises :class:`VerifyError` where the loads of the tires involved sum to zero.
+    The model's own definition (:func:`tractor_ride_ros.model.load_transfer_ratios`), so a log
+    and its verification agree, also where an axle carries no load (0). ``loads`` needs the
+    tires of the axles involved (all of them for ``ltr``); the others count as unloaded.
     """
-    axles = AXLES if name == "ltr" else (int(name.removeprefix("ltr_axle")),)
-    right = sum(loads[f"axle{axle}_right"] for axle in axles)
-    left = sum(loads[f"axle{axle}_left"] for axle in axles)
-    total = right + left
-    if np.any(total == 0.0):
-        raise VerifyError(
-            f"{name}: the tire loads sum to zero, the load transfer ratio is undefined"
-        )
-    return np.asarray((right - left) / total, dtype=np.float64)
+    absent = np.zeros_like(next(iter(loads.values())))
+    wheels = np.stack(
+        [loads.get(f"axle{axle}_{side}", absent) for axle in AXLES for side in SIDES], axis=-1
+    )
+    per_axle, overall = load_transfer_ratios(wheels)
+    if name == "ltr":
+        return np.asarray(overall, dtype=np.float64)
+    return np.asarray(per_axle[..., int(name.removeprefix("ltr_axle")) - 1], dtype=np.float64)
 
 
 def is_ltr(name: str) -> bool:
