@@ -43,14 +43,16 @@ def write_ride_log(
     bounce: np.ndarray | None = None,
     loads: np.ndarray | None = None,
     start_ns: int = 1_700_000_000_000_000_000,
+    namespace: str = "",
+    metadata: dict[str, dict[str, str]] | None = None,
 ) -> Path:
     """Write /imu/data, /body_pose and /wheel_states (loads: one row of six per sample)."""
     bounce = np.zeros_like(time) if bounce is None else bounce
     loads = np.full((time.size, 6), 16_000.0) if loads is None else loads
-    with LogWriter(path) as writer:
-        imu = writer.add_topic("/imu/data", "sensor_msgs/msg/Imu")
-        pose = writer.add_topic("/body_pose", "geometry_msgs/msg/PoseStamped")
-        wheels = writer.add_topic("/wheel_states", "sensor_msgs/msg/JointState")
+    with LogWriter(path, metadata=metadata) as writer:
+        imu = writer.add_topic(f"{namespace}/imu/data", "sensor_msgs/msg/Imu")
+        pose = writer.add_topic(f"{namespace}/body_pose", "geometry_msgs/msg/PoseStamped")
+        wheels = writer.add_topic(f"{namespace}/wheel_states", "sensor_msgs/msg/JointState")
         for k, t in enumerate(time):
             stamp_ns = start_ns + round(float(t) * 1e9)
             stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)

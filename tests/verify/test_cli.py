@@ -117,6 +117,7 @@ def test_a_truncated_log_is_verified_with_a_warning(logs, tmp_path, capsys):
     err = capsys.readouterr().err
     assert status in (0, 1)
     assert "warning" in err and "cut.mcap" in err
+    assert err.count("is truncated") == 1
 
 
 def _bad(tmp_path, logs):

@@ -67,3 +67,36 @@ def test_a_file_that_is_not_mcap_is_refused_naming_it(tmp_path):
     path.write_bytes(b"not an mcap file at all")
     with pytest.raises(VerifyError, match=r"fake\.mcap"):
         read_mcap_signals(path, ["roll"])
+
+
+def _signals_log(tmp_path, **options):
+    t = np.arange(0.0, 1.0, 0.01)
+    roll, vertical = 0.1 * np.sin(2 * np.pi * t), 2.0 * np.cos(2 * np.pi * t)
+    path = write_ride_log(
+        tmp_path / "run.mcap", t, roll=roll, pitch=0.5 * roll, vertical=vertical, **options
+    )
+    return path, roll, vertical
+
+
+def test_a_log_of_a_namespaced_node_is_read_from_its_namespaced_topics(tmp_path):
+    path, roll, vertical = _signals_log(tmp_path, namespace="/truck1")
+    series = read_mcap_signals(path, ["roll", "vertical_acceleration", "ltr"])
+    np.testing.assert_allclose(series["roll"].values, roll, atol=1e-12)
+    np.testing.assert_allclose(series["vertical_acceleration"].values, vertical, atol=1e-9)
+    assert series["roll"].source == str(path)
+
+
+def test_gravity_comes_from_the_vehicle_the_log_was_recorded_with(tmp_path):
+    metadata = {"vehicle": {"name": "v", "yaml": "gravity_m_per_s2: 9.81\n"}}
+    path, _, vertical = _signals_log(tmp_path, metadata=metadata)
+    values = read_mcap_signals(path, ["vertical_acceleration"])["vertical_acceleration"].values
+    # The log's specific force was made with 9.80665; the vehicle's 9.81 is what is removed.
+    np.testing.assert_allclose(values, vertical + 9.80665 - 9.81, atol=1e-9)
+
+
+def test_vertical_acceleration_of_a_log_with_the_imu_away_from_the_cg_is_refused(tmp_path):
+    metadata = {"run": {"imu_x_m": "1.2", "imu_y_m": "0.0", "imu_z_m": "0.5"}}
+    path, roll, _ = _signals_log(tmp_path, metadata=metadata)
+    with pytest.raises(VerifyError, match=r"IMU is at \(1.2, 0.0, 0.5\) m from the CG"):
+        read_mcap_signals(path, ["vertical_acceleration"])
+    np.testing.assert_allclose(read_mcap_signals(path, ["roll"])["roll"].values, roll, atol=1e-12)

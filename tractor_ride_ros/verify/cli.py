@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from tractor_ride_ros.log import LogTruncatedWarning
 from tractor_ride_ros.verify.csv_input import (
     ColumnMapping,
     load_mapping,
@@ -242,8 +243,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exit_:
         return exit_.code if isinstance(exit_.code, int) else 2
+    shown: set[str] = set()
+
+    def show_once(message: Any, *_: Any, **__: Any) -> None:
+        if str(message) not in shown:  # a truncated log is read more than once
+            shown.add(str(message))
+            _show_warning(message)
+
     with warnings.catch_warnings():
-        warnings.showwarning = _show_warning
+        warnings.simplefilter("always", LogTruncatedWarning)
+        warnings.showwarning = show_once
         try:
             return run(args)
         except VerifyError as error:

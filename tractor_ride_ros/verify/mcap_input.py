@@ -6,6 +6,11 @@ bounce from ``/body_pose`` (position z), tire loads and load transfer ratios fro
 counted from the first ``header.stamp`` of the same topic in that log, so that two runs started
 at different clock times line up at zero. Only a few floats per message are kept, in compact
 growing buffers, so a long log verifies in bounded memory.
+
+A log of a node run in a namespace has its topics under it (``/truck1/imu/data``): a topic is
+found by its name or, failing that, as the one topic that ends in it. What the log's metadata
+says of the run is used: gravity from the vehicle, and the IMU point, since the specific force
+measured away from the CG is not the CG's (such a log is refused for ``vertical_acceleration``).
 """
 
 from __future__ import annotations
@@ -16,12 +21,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 from numpy.typing import NDArray
 
-from tractor_ride_ros.log import deserialize, read_messages
+from tractor_ride_ros.log import deserialize, read_messages, read_metadata, read_topics
 from tractor_ride_ros.log.errors import LogError
 from tractor_ride_ros.verify.errors import VerifyError
 from tractor_ride_ros.verify.signals import (
+    GRAVITY,
     IMU_TOPIC,
     POSE_TOPIC,
     SIGNALS,
@@ -52,21 +59,26 @@ def _stamp(message: Any) -> int:
 
 
 class _TopicBuffer:
-    """Stamps (ns) and a fixed number of floats per message of one topic."""
+    """Stamps (ns) and a fixed number of floats per message of one topic.
 
-    def __init__(self, topic: str, width: int) -> None:
+    ``kind`` is the topic's name without a namespace (:data:`IMU_TOPIC`, ...), ``topic`` its
+    name in the log.
+    """
+
+    def __init__(self, kind: str, topic: str) -> None:
+        self.kind = kind
         self.topic = topic
-        self.width = width
+        self.width = _WIDTH[kind]
         self.stamps = array("q")
         self.values = array("d")
         self.wheel_index: dict[tuple[str, ...], list[int]] = {}
 
     def add(self, message: Any) -> None:
         self.stamps.append(_stamp(message))
-        if self.topic == IMU_TOPIC:
+        if self.kind == IMU_TOPIC:
             q, f = message.orientation, message.linear_acceleration
             self.values.extend((q.x, q.y, q.z, q.w, f.x, f.y, f.z))
-        elif self.topic == POSE_TOPIC:
+        elif self.kind == POSE_TOPIC:
             self.values.append(message.pose.position.z)
         else:
             effort = message.effort
@@ -103,15 +115,17 @@ def read_mcap_signals(
     """Read signals ``names`` from the MCAP log ``path`` into SI time series."""
     path = Path(path)
     names = list(names)
-    topics = sorted({SIGNALS[name].topic for name in names})
-    buffers = {topic: _TopicBuffer(topic, _WIDTH[topic]) for topic in topics}
+    kinds = sorted({SIGNALS[name].topic for name in names})
     count = 0
     try:
-        for record in read_messages(path, topics=topics):
-            buffer = buffers.get(record.topic)
+        run = _Run.of(path)
+        buffers = {kind: _TopicBuffer(kind, run.topic(kind)) for kind in kinds}
+        by_topic = {buffer.topic: buffer for buffer in buffers.values()}
+        for record in read_messages(path, topics=by_topic):
+            buffer = by_topic.get(record.topic)
             if buffer is None:
                 continue
-            expected = MSGTYPES[record.topic]
+            expected = MSGTYPES[buffer.kind]
             if record.msgtype.replace("/msg/", "/") != expected.replace("/msg/", "/"):
                 raise VerifyError(
                     f"topic {record.topic} has type {record.msgtype}, expected {expected}"
@@ -128,23 +142,54 @@ def read_mcap_signals(
         raise VerifyError(f"{path}: cannot read: {error.strerror or error}") from error
     if progress is not None:
         progress(count)
-    return {name: _series(path, name, buffers) for name in names}
+    return {name: _series(path, name, buffers, run) for name in names}
 
 
-def _series(path: Path, name: str, buffers: dict[str, _TopicBuffer]) -> TimeSeries:
-    topic = SIGNALS[name].topic
-    buffer = buffers[topic]
+class _Run:
+    """What a log says of its run: its topics, the vehicle's gravity and the IMU point."""
+
+    def __init__(self, topics: Iterable[str], metadata: dict[str, dict[str, str]]) -> None:
+        self.topics = sorted(topics)
+        run = metadata.get("run", {})
+        self.imu_point = tuple(float(run.get(f"imu_{axis}_m", 0.0)) for axis in "xyz")
+        vehicle = yaml.safe_load(metadata.get("vehicle", {}).get("yaml", "")) or {}
+        self.gravity = float(vehicle.get("gravity_m_per_s2", GRAVITY))
+
+    @classmethod
+    def of(cls, path: Path) -> _Run:
+        """Read the topics and metadata of the log ``path``."""
+        return cls(read_topics(path), read_metadata(path))
+
+    def topic(self, kind: str) -> str:
+        """The log's name of topic ``kind``: itself, else the one topic that ends in it."""
+        if kind in self.topics:
+            return kind
+        namespaced = [topic for topic in self.topics if topic.endswith(kind)]
+        if len(namespaced) > 1:
+            raise VerifyError(f"several topics end in {kind}: {namespaced}; keep one per log")
+        return namespaced[0] if namespaced else kind
+
+
+def _series(path: Path, name: str, buffers: dict[str, _TopicBuffer], run: _Run) -> TimeSeries:
+    kind = SIGNALS[name].topic
+    buffer = buffers[kind]
+    topic = buffer.topic
     if len(buffer.stamps) == 0:
         raise VerifyError(f"{path}: signal {name!r} needs topic {topic}, which has no messages")
     time, values = buffer.arrays()
-    if topic == IMU_TOPIC:
+    if kind == IMU_TOPIC:
         quaternion = values[:, :4]
         if name == "vertical_acceleration":
-            data = vertical_acceleration(quaternion, values[:, 4:])
+            if any(run.imu_point):
+                raise VerifyError(
+                    f"{path}: vertical_acceleration is the CG's, but this log's IMU is at "
+                    f"{run.imu_point} m from the CG; record with imu_x, imu_y, imu_z at 0"
+                )
+            data = vertical_acceleration(quaternion, values[:, 4:], run.gravity)
         else:
             roll, pitch = roll_pitch(quaternion)
             data = roll if name == "roll" else pitch
-    elif topic == POSE_TOPIC:
+    elif kind == POSE_TOPIC:
         data = values[:, 0].copy()
     elif is_ltr(name):
         data = load_transfer_ratio(name, {wheel: values[:, i] for i, wheel in enumerate(WHEELS)})

@@ -123,7 +123,9 @@ def roll_pitch(quaternion: NDArray[np.float64]) -> tuple[NDArray[np.float64], ND
 
 
 def vertical_acceleration(
-    quaternion: NDArray[np.float64], specific_force: NDArray[np.float64]
+    quaternion: NDArray[np.float64],
+    specific_force: NDArray[np.float64],
+    gravity: float = GRAVITY,
 ) -> NDArray[np.float64]:
     """Return the world-frame vertical acceleration ``(R·f)_z − g`` (m/s²).
 
@@ -134,7 +136,7 @@ def vertical_acceleration(
     row_z = np.column_stack(
         (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
     )
-    return np.einsum("ij,ij->i", row_z, specific_force) - GRAVITY
+    return np.einsum("ij,ij->i", row_z, specific_force) - gravity
 
 
 def load_transfer_ratio(name: str, loads: dict[str, NDArray[np.float64]]) -> NDArray[np.float64]:
