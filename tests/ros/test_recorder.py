@@ -226,6 +226,9 @@ def test_a_message_of_another_type_is_refused_naming_the_topic(tmp_path: Path) -
             recorder.write(handle, PoseStamped(), 0)
 
 
-def test_the_default_bag_path_names_the_scenario_and_the_utc_time() -> None:
-    now = datetime(2025, 3, 4, 5, 6, 7, tzinfo=UTC)
-    assert default_bag_path("paper_bump", now) == Path("bags/paper_bump_20250304T050607Z.mcap")
+def test_the_default_bag_path_names_the_scenario_the_utc_time_and_a_namespaced_node() -> None:
+    now = datetime(2025, 3, 4, 5, 6, 7, 89_000, tzinfo=UTC)
+    assert default_bag_path("paper_bump", now) == Path("bags/paper_bump_20250304T050607.089Z.mcap")
+    assert default_bag_path("paper_bump", now, node="/truck1/sim_node") == Path(
+        "bags/paper_bump_truck1_sim_node_20250304T050607.089Z.mcap"
+    )

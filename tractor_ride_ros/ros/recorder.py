@@ -38,7 +38,7 @@ from tractor_ride_ros.model.params import VehicleParams
 from tractor_ride_ros.model.scenario import Scenario
 
 BAG_DIR = Path("bags")
-BAG_TIME_FORMAT = "%Y%m%dT%H%M%SZ"
+BAG_TIME_FORMAT = "%Y%m%dT%H%M%S"
 _WIDE_NUMBERS = frozenset({"double", "int64", "uint64", "long double"})
 
 
@@ -245,10 +245,18 @@ def run_metadata(
     }
 
 
-def default_bag_path(scenario_name: str, now: datetime | None = None) -> Path:
-    """``bags/<scenario>_<UTC time YYYYMMDDTHHMMSSZ>.mcap`` (relative to the working folder)."""
-    stamp = (now or datetime.now(UTC)).astimezone(UTC).strftime(BAG_TIME_FORMAT)
-    return BAG_DIR / f"{scenario_name}_{stamp}.mcap"
+def default_bag_path(
+    scenario_name: str, now: datetime | None = None, *, node: str = "/sim_node"
+) -> Path:
+    """``bags/<scenario>_<UTC time YYYYMMDDTHHMMSS.mmmZ>.mcap``, relative to the working folder.
+
+    A node with another name or in a namespace (``/truck1/sim_node``) adds it
+    (``paper_bump_truck1_sim_node_...``), so that nodes started together never share a file.
+    """
+    now = (now or datetime.now(UTC)).astimezone(UTC)
+    stamp = f"{now.strftime(BAG_TIME_FORMAT)}.{now.microsecond // 1000:03d}Z"
+    who = "" if node == "/sim_node" else "_" + node.strip("/").replace("/", "_")
+    return BAG_DIR / f"{scenario_name}{who}_{stamp}.mcap"
 
 
 __all__ = [

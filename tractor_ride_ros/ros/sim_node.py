@@ -67,7 +67,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray
 
-from tractor_ride_ros.log import LogError, LogWriteError
+from tractor_ride_ros.log import LogError, LogExistsError, LogWriteError
 from tractor_ride_ros.model import ModelError, RideOutputs, RoadError, SampledRoad
 from tractor_ride_ros.ros.cdr import StepEncoder
 from tractor_ride_ros.ros.messages import SimStatus, diagnostics_message
@@ -205,7 +205,8 @@ class SimNode(Node):
         settings = self.settings
         if not settings.record:
             return
-        path = Path(settings.bag_path or default_bag_path(self._setup.scenario.name))
+        name = self.get_fully_qualified_name()
+        path = Path(settings.bag_path or default_bag_path(self._setup.scenario.name, node=name))
         try:
             self._recorder = Recorder(path, metadata={}, overwrite=settings.overwrite)
             for publisher, msgtype in (
@@ -226,9 +227,12 @@ class SimNode(Node):
             self._wheel_road_handle = self._recorder.add_topic(
                 self.resolve_topic_name(ROAD_UNDER_WHEELS_TOPIC), road_type, STATE_QOS
             )
+        except LogExistsError as error:
+            raise SimParameterError(
+                f"parameter bag_path: {error}; set overwrite:=true to replace it"
+            ) from None
         except LogError as error:
-            hint = "; set overwrite:=true to replace it" if "exists already" in str(error) else ""
-            raise SimParameterError(f"parameter bag_path: {error}{hint}") from None
+            raise SimParameterError(f"parameter bag_path: {error}") from None
 
     def _write_metadata(self) -> None:
         """Metadata records of the run: vehicle, scenario and run settings with the start.
