@@ -1,8 +1,10 @@
 """Rebuild a complete, indexed MCAP log from a truncated one (``ride_recover``).
 
-Every complete record of the damaged file is copied in order: header profile and library,
-schemas, channels, metadata, attachments and messages; the output then gets a fresh summary
-and index, so seeking readers (``mcap`` ``make_reader``, rosbags, Foxglove) accept it.
+Every complete record of the damaged file, up to where it was cut, is copied in order: header
+profile and library, schemas, channels, metadata, attachments and messages; the output then
+gets a fresh summary and index, so seeking readers (``mcap`` ``make_reader``, rosbags, Foxglove)
+accept it. What a killed writer leaves is a file cut short; a chunk damaged in the middle of a
+file (failing its checksum) also ends the copy there, and what follows it is not recovered.
 """
 
 from __future__ import annotations
