@@ -10,9 +10,9 @@ field, so rclpy, rosbags and Foxglove decode the bytes alike.
 Frame ids, joint names and the ``road_under_wheels`` layout are fixed for a run, so each
 message has a fixed layout: its ``struct.Struct`` is compiled once, with the constant parts
 (strings, counts, covariances, padding) as prepacked byte blocks, and a step only packs its
-numbers. Message contents are those of SPEC section 4: orientation from roll and pitch
-(:func:`~tractor_ride_ros.ros.messages.quaternion_from_roll_pitch`), IMU covariances the fixed
-diagonals of :mod:`tractor_ride_ros.ros.messages`, yaw, yaw rate and ``position.y`` zero.
+numbers. Message contents are those of the product's ROS interface: orientation from roll and
+pitch (:func:`~tractor_ride_ros.ros.messages.quaternion_from_roll_pitch`), IMU covariances the
+fixed diagonals of :mod:`tractor_ride_ros.ros.messages`, yaw, yaw rate and ``position.y`` zero.
 """
 
 from __future__ import annotations

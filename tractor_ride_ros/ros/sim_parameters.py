@@ -43,6 +43,7 @@ from tractor_ride_ros.model import (
     RideSystem,
     SampledRoad,
     Scenario,
+    StabilityError,
     Stepper,
     VehicleParams,
     check_speed,
@@ -312,10 +313,11 @@ def build_setup(values: dict[str, Any]) -> SimSetup:
         step_count(settings.duration or settings.dt, settings.dt)
     except ModelError as error:
         raise SimParameterError(f"parameter duration: {error}") from error
+    vehicle_source = "vehicle_file" if recorded is None else "resimulate_from"
     try:
         system = RideSystem(vehicle)
     except ModelError as error:
-        raise SimParameterError(f"parameter vehicle_file: {error}") from error
+        raise SimParameterError(f"parameter {vehicle_source}: {error}") from error
     try:
         stepper = Stepper(
             system,
@@ -327,8 +329,10 @@ def build_setup(values: dict[str, Any]) -> SimSetup:
             imu_point=settings.imu_point,
             tire_liftoff=settings.tire_liftoff,
         )
-    except ModelError as error:
+    except StabilityError as error:  # the step, for this integrator and vehicle
         raise SimParameterError(f"parameter dt: {error}") from error
+    except ModelError as error:
+        raise SimParameterError(f"parameter {vehicle_source}: {error}") from error
     if recorded is None:
         return SimSetup(settings, vehicle, scenario, stepper, road)
     return SimSetup(
