@@ -26,6 +26,12 @@ from numpy.typing import NDArray
 
 from tractor_ride_ros.log import deserialize, read_messages, read_metadata, read_topics
 from tractor_ride_ros.log.errors import LogError
+from tractor_ride_ros.verify.cdr_fields import (
+    CdrLayoutError,
+    imu_fields,
+    joint_efforts,
+    pose_z,
+)
 from tractor_ride_ros.verify.errors import VerifyError
 from tractor_ride_ros.verify.signals import (
     GRAVITY,
@@ -73,19 +79,37 @@ class _TopicBuffer:
         self.values = array("d")
         self.wheel_index: dict[tuple[str, ...], list[int]] = {}
 
-    def add(self, message: Any) -> None:
-        self.stamps.append(_stamp(message))
+    def add(self, msgtype: str, data: bytes) -> None:
+        """Keep the stamp and values of one serialized message."""
+        try:
+            stamp, values = self._read(data)
+        except CdrLayoutError:  # not the plain layout: let the full deserializer read it
+            stamp, values = self._take(deserialize(msgtype, data))
+        self.stamps.append(stamp)
+        self.values.extend(values)
+
+    def _read(self, data: bytes) -> tuple[int, Iterable[float]]:
+        if self.kind == IMU_TOPIC:
+            return imu_fields(data)
+        if self.kind == POSE_TOPIC:
+            stamp, z = pose_z(data)
+            return stamp, (z,)
+        stamp, names, efforts = joint_efforts(data)
+        if len(efforts) != len(names):
+            raise CdrLayoutError("efforts and names differ in length")
+        return stamp, [efforts[i] for i in self._wheel_order(names, len(efforts))]
+
+    def _take(self, message: Any) -> tuple[int, Iterable[float]]:
         if self.kind == IMU_TOPIC:
             q, f = message.orientation, message.linear_acceleration
-            self.values.extend((q.x, q.y, q.z, q.w, f.x, f.y, f.z))
-        elif self.kind == POSE_TOPIC:
-            self.values.append(message.pose.position.z)
-        else:
-            effort = message.effort
-            self.values.extend(effort[i] for i in self._wheel_order(message, len(effort)))
+            return _stamp(message), (q.x, q.y, q.z, q.w, f.x, f.y, f.z)
+        if self.kind == POSE_TOPIC:
+            return _stamp(message), (message.pose.position.z,)
+        effort = message.effort
+        order = self._wheel_order(tuple(message.name), len(effort))
+        return _stamp(message), [effort[i] for i in order]
 
-    def _wheel_order(self, message: Any, efforts: int) -> list[int]:
-        names = tuple(message.name)
+    def _wheel_order(self, names: tuple[str, ...], efforts: int) -> list[int]:
         order = self.wheel_index.get(names)
         if order is None:
             missing = [wheel for wheel in WHEELS if wheel not in names]
@@ -130,7 +154,7 @@ def read_mcap_signals(
                 raise VerifyError(
                     f"topic {record.topic} has type {record.msgtype}, expected {expected}"
                 )
-            buffer.add(deserialize(record.msgtype, record.data))
+            buffer.add(record.msgtype, record.data)
             count += 1
             if progress is not None and count % PROGRESS_EVERY == 0:
                 progress(count)
