@@ -78,6 +78,7 @@ class _TopicBuffer:
         self.stamps = array("q")
         self.values = array("d")
         self.wheel_index: dict[tuple[str, ...], list[int]] = {}
+        self._time: NDArray[np.float64] | None = None
 
     def add(self, msgtype: str, data: bytes) -> None:
         """Keep the stamp and values of one serialized message."""
@@ -124,10 +125,17 @@ class _TopicBuffer:
         return order
 
     def arrays(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        stamps = np.frombuffer(self.stamps, dtype=np.int64)
-        time = (stamps - stamps[0]).astype(np.float64) * 1e-9
+        """Time (s from the first stamp) and values, one row per message, once read.
+
+        The time array is built once and shared by every signal of the topic (a one-hour
+        log's ten tire-load signals would otherwise hold ten copies).
+        """
+        if self._time is None:
+            stamps = np.frombuffer(self.stamps, dtype=np.int64)
+            self._time = (stamps - stamps[0]).astype(np.float64) * 1e-9
+            self._time.setflags(write=False)
         values = np.frombuffer(self.values, dtype=np.float64).reshape(-1, self.width)
-        return time, values
+        return self._time, values
 
 
 _WIDTH = {IMU_TOPIC: 7, POSE_TOPIC: 1, WHEEL_TOPIC: len(WHEELS)}
