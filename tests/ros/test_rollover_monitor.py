@@ -70,6 +70,18 @@ def test_a_lifted_tire_is_named_on_its_axle_and_overall() -> None:
     assert overall.lifted == axles[2].lifted == ("axle3_left",)
 
 
+def test_a_two_axle_vehicle_is_graded_axle_by_axle_from_its_own_wheel_names() -> None:
+    axles = ("front", "rear")
+    names = ("rear_right", "front_left", "rear_left", "front_right", "steering")
+    loads = tire_loads(names, [9e3, 2e3, 11e3, 18e3, 0.0], axles)
+    assert loads.tolist() == [2e3, 18e3, 11e3, 9e3]
+    front, rear, overall = assess(loads, THRESHOLDS, axles)
+    assert (front.name, front.level, rear.level) == ("front", Level.WARN, Level.OK)
+    assert overall.ltr == pytest.approx((27e3 - 13e3) / 40e3)
+    with pytest.raises(WheelStateError, match=r"missing wheels \['rear_right'\]"):
+        tire_loads(names[1:], [2e3, 11e3, 18e3, 0.0], axles)
+
+
 def test_load_moving_to_the_right_gives_a_positive_ltr() -> None:
     overall = assess(_loads(5e3, 15e3), THRESHOLDS)[-1]
     assert overall.ltr == pytest.approx(0.5)

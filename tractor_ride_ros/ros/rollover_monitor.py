@@ -1,9 +1,9 @@
 """``rollover_monitor``: rollover warning from tire loads, as ROS diagnostics.
 
-Subscribes ``wheel_states`` (``sensor_msgs/JointState``, effort = tire vertical load in N, wheels
-``axle1_left ... axle3_right`` in any order; other joints are ignored) and ``imu/data`` (roll,
-reported for context). For every axle and for the whole vehicle it computes the load transfer
-ratio ``LTR = (ΣFz_right − ΣFz_left) / ΣFz`` and grades it:
+Subscribes ``wheel_states`` (``sensor_msgs/JointState``, effort = tire vertical load in N,
+wheels ``axle1_left ... axle3_right`` (see ``axles``) in any order; other joints are ignored)
+and ``imu/data`` (roll, reported for context). For every axle and for the whole vehicle it
+computes the load transfer ratio ``LTR = (ΣFz_right − ΣFz_left) / ΣFz`` and grades it:
 
 - ERROR when a tire carries no load (``Fz <= 0``, lift-off) or ``|LTR| >= error_ltr``;
 - WARN when ``|LTR| >= warn_ltr``;
@@ -20,6 +20,8 @@ warned about and skipped.
 Parameters: ``warn_ltr`` (0.6), ``error_ltr`` (0.9), with ``0 < warn_ltr <= error_ltr``;
 ``publish_rate`` (Hz, 10.0) and ``stale_timeout`` (s, 1.0), both positive; all changeable at
 run time (the staleness check keeps the period it was started with, half the timeout).
+``axles`` (``[axle1, axle2, axle3]``, fixed at start-up) names the axles front to rear, for a
+vehicle with another number of axles; its wheels are ``<axle>_left`` and ``<axle>_right``.
 """
 
 from __future__ import annotations
@@ -46,8 +48,15 @@ from tractor_ride_ros.ros.spin import spin_until_stopped
 NODE_NAME = "rollover_monitor"
 HARDWARE_ID = "tractor"
 AXLES = ("axle1", "axle2", "axle3")
-WHEEL_NAMES = tuple(f"{axle}_{side}" for axle in AXLES for side in ("left", "right"))
-"""Wheel order of the model (left, right per axle), the order ``load_transfer_ratios`` wants."""
+"""Axles of the package's three-axle tractor, the default of the ``axles`` parameter."""
+
+
+def wheel_names(axles: Sequence[str]) -> tuple[str, ...]:
+    """Wheel order of the model (left, right per axle), as ``load_transfer_ratios`` wants it."""
+    return tuple(f"{axle}_{side}" for axle in axles for side in ("left", "right"))
+
+
+WHEEL_NAMES = wheel_names(AXLES)
 
 WARNING_QOS = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
@@ -111,12 +120,14 @@ def grade(ltr: float, lifted: Sequence[str], thresholds: Thresholds) -> tuple[Le
     return Level.OK, f"|LTR| {size:.3f}"
 
 
-def assess(loads: np.ndarray, thresholds: Thresholds) -> list[Assessment]:
-    """Grade every axle and then the vehicle from tire loads (N) in :data:`WHEEL_NAMES` order."""
+def assess(
+    loads: np.ndarray, thresholds: Thresholds, axles: Sequence[str] = AXLES
+) -> list[Assessment]:
+    """Grade every axle and then the vehicle from tire loads (N) in :func:`wheel_names` order."""
     per_axle, overall = load_transfer_ratios(loads)
-    lifted = [name for name, load in zip(WHEEL_NAMES, loads, strict=True) if load <= 0.0]
+    lifted = [name for name, load in zip(wheel_names(axles), loads, strict=True) if load <= 0.0]
     assessments = []
-    for index, axle in enumerate(AXLES):
+    for index, axle in enumerate(axles):
         axle_lifted = tuple(name for name in lifted if name.startswith(f"{axle}_"))
         level, message = grade(float(per_axle[index]), axle_lifted, thresholds)
         assessments.append(
@@ -148,8 +159,10 @@ def assess(loads: np.ndarray, thresholds: Thresholds) -> list[Assessment]:
     return assessments
 
 
-def tire_loads(names: Sequence[str], efforts: Sequence[float]) -> np.ndarray:
-    """The six tire loads (N) of a ``JointState`` in :data:`WHEEL_NAMES` order.
+def tire_loads(
+    names: Sequence[str], efforts: Sequence[float], axles: Sequence[str] = AXLES
+) -> np.ndarray:
+    """The tire loads (N) of a ``JointState`` in :func:`wheel_names` order of ``axles``.
 
     Raises
     ------
@@ -164,11 +177,12 @@ def tire_loads(names: Sequence[str], efforts: Sequence[float]) -> np.ndarray:
         if name in index:
             raise WheelStateError(f"wheel {name!r} appears twice")
         index[name] = position
-    missing = [name for name in WHEEL_NAMES if name not in index]
+    wheels = wheel_names(axles)
+    missing = [name for name in wheels if name not in index]
     if missing:
         raise WheelStateError(f"missing wheels {missing}; got names {list(names)}")
-    loads = np.array([efforts[index[name]] for name in WHEEL_NAMES], dtype=float)
-    bad = [name for name, load in zip(WHEEL_NAMES, loads, strict=True) if not math.isfinite(load)]
+    loads = np.array([efforts[index[name]] for name in wheels], dtype=float)
+    bad = [name for name, load in zip(wheels, loads, strict=True) if not math.isfinite(load)]
     if bad:
         raise WheelStateError(f"load of {bad} is not finite")
     return loads
@@ -207,6 +221,10 @@ class RolloverMonitor(Node):
         self.declare_parameter("error_ltr", defaults.error_ltr)
         self.declare_parameter("publish_rate", 10.0)
         self.declare_parameter("stale_timeout", 1.0)
+        self.declare_parameter("axles", list(AXLES))
+        self._axles = tuple(str(axle) for axle in self.get_parameter("axles").value)
+        if not self._axles or len(set(self._axles)) != len(self._axles):
+            raise ValueError(f"axles must name each axle once, got {list(self._axles)}")
         self._thresholds, self._period, self._stale = self._settings({})
         self._roll: float | None = None
         self._malformed = 0
@@ -233,6 +251,8 @@ class RolloverMonitor(Node):
         return thresholds, 1.0 / value["publish_rate"], value["stale_timeout"]
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        if any(parameter.name == "axles" for parameter in parameters):
+            return SetParametersResult(successful=False, reason="axles is fixed at start-up")
         try:
             settings = self._settings({p.name: p.value for p in parameters})
         except (TypeError, ValueError) as error:
@@ -245,7 +265,7 @@ class RolloverMonitor(Node):
 
     def _on_wheel_states(self, msg: JointState) -> None:
         try:
-            loads = tire_loads(msg.name, msg.effort)
+            loads = tire_loads(msg.name, msg.effort, self._axles)
         except WheelStateError as error:
             self._malformed += 1
             self.get_logger().warning(
@@ -255,7 +275,7 @@ class RolloverMonitor(Node):
             return
         now = self.get_clock().now()
         self._last_data = now
-        assessments = assess(loads, self._thresholds)
+        assessments = assess(loads, self._thresholds, self._axles)
         levels = tuple(a.level for a in assessments)
         due = (
             self._last_publish is None
