@@ -6,16 +6,20 @@ import signal
 from pathlib import Path
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped
 from std_msgs.msg import Float64MultiArray
 
 from tests.ros.graph import RosGraph
 from tests.ros.probe import probe
-from tests.ros.test_sim_recording import by_topic, decoded, run_sim, sim_args, stamp_ns
+from tests.ros.test_sim_recording import (
+    by_topic,
+    collect_pose_stamps,
+    decoded,
+    run_sim,
+    sim_args,
+)
 from tractor_ride_ros.model import SampledRoad
 from tractor_ride_ros.ros.recorder import Recorder
 from tractor_ride_ros.ros.road_message import ROAD_QOS, road_to_message
-from tractor_ride_ros.ros.sim_node import STATE_QOS
 
 REPRODUCED = ("/body_pose", "/imu/data", "/wheel_states", "/road_under_wheels", "/road_profile")
 
@@ -46,12 +50,7 @@ def test_a_real_time_run_with_a_road_change_is_resimulated_exactly_with_heun(
     x = np.array([0.0, 10.0, 10.5, 200.0])
     road = SampledRoad(x, np.zeros(4), np.array([0.0, 0.0, 0.04, 0.04]))
     with probe(ros_graph) as listener:
-        listener.node.create_subscription(
-            PoseStamped,
-            "body_pose",
-            lambda m: stamps.append(stamp_ns(m)),
-            STATE_QOS,
-        )
+        collect_pose_stamps(listener, stamps)
         roads = listener.node.create_publisher(Float64MultiArray, "road_profile", ROAD_QOS)
         process = ros_graph.start(sim_args("speed:=5.0", f"bag_path:={original}"))
         assert listener.spin_until(lambda: len(stamps) >= 30, 20), "no body_pose in 20 s"

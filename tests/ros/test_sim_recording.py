@@ -25,7 +25,7 @@ from std_msgs.msg import Bool
 
 from tests.log.test_writer import plain
 from tests.ros.graph import RosGraph
-from tests.ros.probe import probe
+from tests.ros.probe import Probe, probe
 from tests.ros.test_replay_node import LISTEN_QOS
 from tractor_ride_ros import __version__
 from tractor_ride_ros.log import LogTruncatedWarning, read_messages
@@ -52,6 +52,13 @@ TYPES = {
 def stamp_ns(message: Any) -> int:
     """The header stamp of a message, integer nanoseconds."""
     return int(message.header.stamp.sec) * 10**9 + int(message.header.stamp.nanosec)
+
+
+def collect_pose_stamps(listener: Probe, stamps: list[int]) -> None:
+    """Append the stamp (ns) of every ``body_pose`` the listener receives to ``stamps``."""
+    listener.node.create_subscription(
+        PoseStamped, "body_pose", lambda m: stamps.append(stamp_ns(m)), STATE_QOS
+    )
 
 
 def sim_args(*params: str) -> list[str]:
@@ -178,12 +185,7 @@ def test_a_signal_leaves_a_complete_indexed_log_of_every_step_done(
     log = tmp_path / "run.mcap"
     stamps: list[int] = []
     with probe(ros_graph) as listener:
-        listener.node.create_subscription(
-            PoseStamped,
-            "body_pose",
-            lambda m: stamps.append(stamp_ns(m)),
-            STATE_QOS,
-        )
+        collect_pose_stamps(listener, stamps)
         process = ros_graph.start(sim_args(f"bag_path:={log}"))
         assert listener.spin_until(lambda: len(stamps) >= 100, 20), "no body_pose in 20 s"
     process.send_signal(sig)
@@ -216,12 +218,7 @@ def test_a_sigkill_then_recovery_keeps_all_but_about_the_last_second(
     log, recovered = tmp_path / "killed.mcap", tmp_path / "recovered.mcap"
     stamps: list[int] = []
     with probe(ros_graph) as listener:
-        listener.node.create_subscription(
-            PoseStamped,
-            "body_pose",
-            lambda m: stamps.append(stamp_ns(m)),
-            STATE_QOS,
-        )
+        collect_pose_stamps(listener, stamps)
         process = ros_graph.start(sim_args(f"bag_path:={log}"))
         assert listener.spin_until(lambda: len(stamps) >= 350, 30), "no 3.5 s of body_pose"
         process.kill()
