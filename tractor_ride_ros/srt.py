@@ -34,10 +34,15 @@ def build_parser() -> argparse.ArgumentParser:
     """The command-line parser of ``ride_srt``."""
     parser = argparse.ArgumentParser(
         prog=PROG,
-        description="Static rollover threshold (g) of a vehicle or combination, per unit and "
+        description="Static rollover threshold (g) of a vehicle or combination, per unit and\n"
         "overall, beside the rigid vehicle's bound T/(2h).",
-        epilog="The vehicle file must give its heights (cg_height_m, roll_axis_height_m, "
-        "wheel_center_height_m). exit status: 0 done, 2 bad input",
+        epilog="The vehicle file must give its heights (cg_height_m, roll_axis_height_m,\n"
+        "wheel_center_height_m).\n\n"
+        "examples:\n"
+        "  ride_srt config/tractor_3axle.yaml\n"
+        "  ride_srt config/tractor_semitrailer.yaml --json srt.json\n\n"
+        "exit status: 0 done, 2 bad input",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("vehicle_file", type=Path, help="vehicle or combination YAML file")
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the figures here")

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+import importlib.metadata
+import re
 from pathlib import Path
 
 import pytest
 import yaml
 
 from tests.hostile.nodes import NODES, assert_refused, executable, ros_args, run
-from tests.ros.graph import RosGraph
+from tests.ros.graph import PATIENCE_S, RosGraph
 from tractor_ride_ros.log import read_metadata
 from tractor_ride_ros.model import default_config_dir
 
 CONFIG = default_config_dir()
+SETUP = Path(__file__).parents[2] / "setup.py"
 LONG_NAME = "a" * 300 + ".mcap"
 
 
@@ -171,23 +174,48 @@ def test_an_unknown_argument_before_ros_args_is_refused(ros_graph: RosGraph) -> 
     assert_refused(status, stderr, "unknown argument '--duration'", "sim_node --help")
 
 
-@pytest.mark.parametrize("name", NODES)
+def _console_scripts() -> list[str]:
+    """Every executable the installed package declares: setup.py's console_scripts."""
+    entry_points = importlib.metadata.distribution("tractor_ride_ros").entry_points
+    return sorted(point.name for point in entry_points if point.group == "console_scripts")
+
+
+EXECUTABLES = _console_scripts()
+
+
+def test_the_help_cases_cover_every_console_script_of_setup_py() -> None:
+    declared = re.findall(r'f"(\w+) = \{PACKAGE\}\.', SETUP.read_text("utf-8"))
+    assert sorted(declared) == EXECUTABLES  # else the installed metadata is stale: reinstall
+    assert set(NODES) <= set(EXECUTABLES)
+
+
+@pytest.mark.parametrize("name", EXECUTABLES)
 @pytest.mark.parametrize("flag", ["--help", "-h"])
-def test_every_node_answers_help_with_its_parameters_and_does_nothing_else(
+def test_every_executable_answers_help_with_an_example_and_does_nothing_else(
     ros_graph: RosGraph, tmp_path: Path, name: str, flag: str
 ) -> None:
     work = tmp_path / "work"
     work.mkdir()
     process = ros_graph.start([executable(name), flag], cwd=work)
-    stdout, stderr = process.communicate(timeout=60)
+    stdout, stderr = process.communicate(timeout=PATIENCE_S)
     assert process.returncode == 0, stderr
     assert stderr == ""
     assert stdout.startswith(f"usage: {name} ")
-    for heading in ("topics", "parameters", "examples", "exit status"):
+    assert f"\nexamples:\n  {name}" in stdout  # at least one example, of this executable
+    assert "exit status" in stdout.lower()
+    assert list(work.iterdir()) == []  # no log, table or folder: nothing was run
+    assert not any((tmp_path / "ros_log").iterdir())  # and no ROS log: rclpy never started
+
+
+@pytest.mark.parametrize("name", NODES)
+def test_every_nodes_help_lists_its_topics_and_each_parameter(
+    ros_graph: RosGraph, name: str
+) -> None:
+    stdout, stderr = ros_graph.start([executable(name), "--help"]).communicate(timeout=PATIENCE_S)
+    assert stdout.startswith(f"usage: {name} "), stderr
+    for heading in ("topics", "parameters"):
         assert f"\n{heading}" in stdout
     from tractor_ride_ros.ros.parameter_docs import node_specs  # noqa: PLC0415
 
     for parameter in node_specs()[name]:
         assert f"\n  {parameter} (" in stdout, parameter
-    assert list(work.iterdir()) == []  # no log, no folder: nothing was run
-    assert not any((tmp_path / "ros_log").iterdir())  # and no ROS log: rclpy never started

@@ -51,7 +51,11 @@ Ctrl-C, SIGTERM or SIGHUP here, a node that fails (non-zero status or a signal) 
 node's end stop every node: SIGINT, then SIGTERM and SIGKILL after stop_timeout each; a second
 Ctrl-C skips the wait. Exit status: the worst status of the nodes that ended by themselves when
 one of them failed, else the worst of all (0 when all stopped cleanly; 128 + N for signal N);
-2 for a file that cannot be used (the message names file, key and value)."""
+2 for a file that cannot be used (the message names file, key and value).
+
+examples:
+  ride_bringup config/bringup/paper_with_monitor.yaml
+  ROS_DOMAIN_ID=7 ride_bringup my_bringup.yaml"""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -60,8 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="Start the tractor_ride_ros nodes a bring-up file names, with their "
-        "parameters, namespaces and remappings; forward their output, each line behind the "
-        "node's name; stop them all on Ctrl-C or when one fails.",
+        "parameters,\nnamespaces and remappings; forward their output, each line behind the "
+        "node's name;\nstop them all on Ctrl-C or when one fails.",
         epilog=FORMAT.format(stop=DEFAULT_STOP_TIMEOUT_S, executables=executables),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

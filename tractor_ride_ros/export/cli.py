@@ -49,6 +49,12 @@ units (--units):
   sign (the column is then named -pitch [deg]).
 
 An existing output is refused unless --overwrite; the log itself never is the output.
+
+examples:
+  ride_export out/demo/paper_heun.mcap paper_heun.csv
+  ride_export run.mcap run.parquet --signals roll,pitch,ltr --rate 100 --units deg
+  ride_export run.mcap run.csv --topic-map 'imu/data=/truck1/imu' --overwrite
+
 exit status: 0 written, 2 bad input
 """
 
@@ -64,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     """Build the command-line parser of ``ride_export``."""
     parser = argparse.ArgumentParser(
         prog=PROG,
-        description="Write a ride log's signals as one CSV or Parquet table, on one time base, "
+        description="Write a ride log's signals as one CSV or Parquet table, on one time base,\n"
         "with units in the column names.",
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -160,9 +160,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="ride_recover",
         description="Rebuild a complete, indexed MCAP log from a truncated or damaged one.",
-        epilog="exit status: 0 recovered, 1 writing OUTPUT failed (nothing left there), "
-        "2 bad input (DAMAGED unreadable or without a complete message, OUTPUT exists or is "
-        "DAMAGED)",
+        epilog="examples:\n"
+        "  ride_recover crashed.mcap recovered.mcap\n"
+        "  ride_recover crashed.mcap recovered.mcap --overwrite\n\n"
+        "exit status: 0 recovered, 1 writing OUTPUT failed (nothing left there), 2 bad input\n"
+        "(DAMAGED unreadable or without a complete message, OUTPUT exists or is DAMAGED)",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("damaged", help="the truncated MCAP file (left unchanged)")
     parser.add_argument("output", help="the MCAP file to create")

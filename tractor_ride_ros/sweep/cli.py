@@ -32,8 +32,17 @@ def parser() -> argparse.ArgumentParser:
     """The command line."""
     parse = argparse.ArgumentParser(
         prog=PROG,
-        description="Run a sweep spec (docs/sweeps.md) and write one Parquet table, a row per "
+        description="Run a sweep spec (docs/sweeps.md) and write one Parquet table, a row per\n"
         "case, with MCAP logs of the cases it names and its plots beside it.",
+        epilog="examples:\n"
+        "  ride_sweep config/sweeps/tractor_speed_iso_class.yaml\n"
+        "  ride_sweep config/sweeps/tractor_monte_carlo.yaml --output mc.parquet --workers 2\n"
+        "  ride_sweep spec.yaml --scheduler tcp://10.0.0.5:8786\n"
+        "  ride_sweep spec.yaml --in-process --overwrite\n\n"
+        "exit status: 0 written, 1 a run, the file system or the local engine failed,\n"
+        "2 bad input (spec, options, an unreachable --scheduler), 130 interrupted (finished\n"
+        "chunks are kept: the same command resumes)",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parse.add_argument("spec", type=Path, help="sweep spec (YAML)")
     parse.add_argument(

@@ -120,6 +120,12 @@ outputs:
   --json, --report and the PNG files of --plots are written whole or not at all; an existing
   file is refused unless --overwrite, an input always.
 
+examples:
+  ride_verify out/demo/paper_exact_fine.mcap out/demo/paper_heun.mcap
+  ride_verify ref.mcap cand.mcap --signals roll,ltr --window 1 4 --json result.json
+  ride_verify trucksim.csv run.mcap --reference-units 'roll=deg,vertical_acceleration=g'
+  ride_verify ref.mcap cand.mcap --topic-map 'imu/data=/truck1/imu' --plots plots --metrics
+
 exit status: 0 pass, 1 fail, 2 bad input
 """
 
