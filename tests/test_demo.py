@@ -3,51 +3,133 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
+import rclpy
 from matplotlib.image import imread
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
+from sensor_msgs.msg import Imu
 
-from tractor_ride_ros.demo import main
-from tractor_ride_ros.ros.domain import lease_domain
+from tractor_ride_ros.demo import build_parser, main
+from tractor_ride_ros.ros.domain import lease_domain, requested_domain
 
 EXECUTABLE = str(Path(sys.executable).parent / "ride_demo")
 SIGNALS = ("roll", "pitch", "vertical_acceleration")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+DEMO_PATIENCE_S = 240.0
+"""How long a demo may take before the test calls it a hang."""
+LISTENER_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
+"""Best effort matches any publisher; the depth keeps up with a run as fast as it can go."""
 
 
 STALE = ("paper_heun.mcap", "paper_exact_fine.mcap", "verification.json", "plots/roll.png")
 
 
+@dataclass(frozen=True)
+class DemoRun:
+    """One finished ``ride_demo``: its folder, its outcome, its domain, what a listener heard."""
+
+    output: Path
+    result: subprocess.CompletedProcess[str]
+    domain_id: int
+    imu_stamps: list[float]  # /imu/data stamps (s) received on ``domain_id`` while it ran
+
+
+def _listen_while_running(
+    process: subprocess.Popen[str], domain_id: int, log_dir: Path
+) -> list[float]:
+    """Stamps of the ``/imu/data`` messages on ``domain_id`` until ``process`` ends."""
+    stamps: list[float] = []
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        patch.setenv("ROS_LOG_DIR", str(log_dir))
+        context = Context()
+        rclpy.init(context=context, domain_id=domain_id)
+    node = rclpy.create_node("demo_listener", context=context)
+    node.create_subscription(
+        Imu,
+        "/imu/data",
+        lambda msg: stamps.append(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9),
+        LISTENER_QOS,
+    )
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    deadline = time.monotonic() + DEMO_PATIENCE_S
+    try:
+        while process.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    return stamps
+
+
 @pytest.fixture(scope="module")
-def demo_run(
-    tmp_path_factory: pytest.TempPathFactory,
-) -> tuple[Path, subprocess.CompletedProcess[str]]:
-    """One run of ``ride_demo`` into a folder holding an earlier run's files and a foreign one."""
-    output = tmp_path_factory.mktemp("demo") / "out"
+def demo_run(tmp_path_factory: pytest.TempPathFactory) -> DemoRun:
+    """``ride_demo`` as ``make demo`` starts it, under the caller's ``ROS_DOMAIN_ID``.
+
+    It writes into a folder holding an earlier run's files and a foreign one. The id is one no
+    other graph on this host holds when it is handed over; the demo leases it itself (waiting
+    its turn should another graph take it first). Once the demo says it runs on that domain, a
+    listener there counts what its ``sim_node`` runs publish: a demo that left the caller's
+    domain would be heard by no one.
+    """
+    folder = tmp_path_factory.mktemp("demo")
+    output = folder / "out"
     (output / "plots").mkdir(parents=True)
     for name in STALE:
         (output / name).write_bytes(b"stale\n")
     (output / "notes.txt").write_text("mine\n", encoding="utf-8")
     with lease_domain() as lease:
-        result = subprocess.run(
-            [EXECUTABLE, "--output", str(output), "--domain-id", str(lease.domain_id)],
-            capture_output=True,
+        domain_id = lease.domain_id
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain_id), "PYTHONUNBUFFERED": "1"}
+    with (folder / "stderr.txt").open("w+", encoding="utf-8") as stderr:
+        process = subprocess.Popen(
+            [EXECUTABLE, "--output", str(output)],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=stderr,
             text=True,
-            timeout=240,
-            check=False,
         )
-    return output, result
+        assert process.stdout is not None
+        first = process.stdout.readline()  # the demo holds its domain once it says which
+        stamps = _listen_while_running(process, domain_id, folder / "ros_log")
+        try:
+            rest, _ = process.communicate(timeout=DEMO_PATIENCE_S)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.communicate()
+            raise AssertionError("ride_demo did not finish") from None
+        stderr.seek(0)
+        result = subprocess.CompletedProcess(
+            process.args, process.returncode, first + rest, stderr.read()
+        )
+    return DemoRun(output, result, domain_id, stamps)
+
+
+def test_the_demo_runs_on_the_callers_ros_domain_id(demo_run: DemoRun) -> None:
+    assert demo_run.result.returncode == 0, demo_run.result.stderr
+    assert f"ROS_DOMAIN_ID {demo_run.domain_id}," in demo_run.result.stdout
+    stamps = demo_run.imu_stamps  # discovery takes a moment: the short Heun run may pass unheard
+    assert stamps, f"nothing heard on /imu/data in domain {demo_run.domain_id}"
+    assert all(0.0 <= stamp <= 10.0 for stamp in stamps)  # the paper scenario's 10 s
 
 
 def test_the_demo_passes_and_prints_the_papers_values_beside_its_own(
-    demo_run: tuple[Path, subprocess.CompletedProcess[str]],
+    demo_run: DemoRun,
 ) -> None:
-    _, result = demo_run
+    result = demo_run.result
     assert result.returncode == 0, result.stdout + result.stderr
     assert "Traceback" not in result.stderr
     text = result.stdout
@@ -60,9 +142,9 @@ def test_the_demo_passes_and_prints_the_papers_values_beside_its_own(
 
 
 def test_the_demo_writes_a_valid_png_plot_per_signal(
-    demo_run: tuple[Path, subprocess.CompletedProcess[str]],
+    demo_run: DemoRun,
 ) -> None:
-    output, _ = demo_run
+    output = demo_run.output
     for name in SIGNALS:
         path = output / "plots" / f"{name}.png"
         assert path.read_bytes().startswith(PNG_MAGIC)
@@ -72,9 +154,9 @@ def test_the_demo_writes_a_valid_png_plot_per_signal(
 
 
 def test_the_json_holds_the_three_signals_each_within_five_percent(
-    demo_run: tuple[Path, subprocess.CompletedProcess[str]],
+    demo_run: DemoRun,
 ) -> None:
-    output, _ = demo_run
+    output = demo_run.output
     results = json.loads((output / "verification.json").read_text(encoding="utf-8"))
     assert results["passed"] is True
     assert results["reference"].endswith("paper_exact_fine.mcap")
@@ -91,9 +173,9 @@ def test_the_json_holds_the_three_signals_each_within_five_percent(
     [("paper_heun.mcap", 1001, 0.01), ("paper_exact_fine.mcap", 10001, 0.001)],
 )
 def test_rosbags_reads_every_imu_message_of_both_logs(
-    demo_run: tuple[Path, subprocess.CompletedProcess[str]], log: str, messages: int, dt: float
+    demo_run: DemoRun, log: str, messages: int, dt: float
 ) -> None:
-    output, _ = demo_run
+    output = demo_run.output
     with AnyReader([output / log]) as reader:
         connections = [c for c in reader.connections if c.topic == "/imu/data"]
         stamps = [
@@ -106,9 +188,9 @@ def test_rosbags_reads_every_imu_message_of_both_logs(
 
 
 def test_the_demo_replaces_its_own_files_and_leaves_others_alone(
-    demo_run: tuple[Path, subprocess.CompletedProcess[str]],
+    demo_run: DemoRun,
 ) -> None:
-    output, _ = demo_run
+    output = demo_run.output
     for name in STALE:
         assert (output / name).read_bytes() != b"stale\n"
     assert (output / "notes.txt").read_text(encoding="utf-8") == "mine\n"
@@ -123,12 +205,20 @@ def test_an_output_path_that_is_a_file_is_refused_with_its_name(
     assert str(taken) in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("domain_id", ["-1", "102", "seven"])
-def test_a_domain_id_fast_dds_cannot_use_is_refused(
+@pytest.mark.parametrize("domain_id", ["-1", "233", "seven", "1.5", "\u00b2"])
+def test_a_domain_id_outside_ros_2s_range_is_refused(
     domain_id: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
     assert main(["--domain-id", domain_id]) == 2
-    assert "--domain-id" in capsys.readouterr().err
+    assert "argument --domain-id: the id must be a whole number from 0 to 232" in (
+        capsys.readouterr().err
+    )
+
+
+@pytest.mark.parametrize("domain_id", ["0", "101", "102", "214", "215", "232"])
+def test_an_explicit_domain_id_is_taken_as_ros_domain_id_would_be(domain_id: str) -> None:
+    chosen = build_parser().parse_args(["--domain-id", domain_id]).domain_id
+    assert chosen == requested_domain({"ROS_DOMAIN_ID": domain_id}) == int(domain_id)
 
 
 def test_the_combinations_demo_verifies_both_units_and_the_fifth_wheel(tmp_path: Path) -> None:

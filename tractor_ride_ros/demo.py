@@ -38,7 +38,7 @@ from pathlib import Path
 
 from tractor_ride_ros.executables import ExecutableNotFoundError, package_executable
 from tractor_ride_ros.model import default_config_dir
-from tractor_ride_ros.ros.domain import DomainError, lease_domain
+from tractor_ride_ros.ros.domain import DomainError, lease_domain, parse_domain_id
 from tractor_ride_ros.verify import (
     DEFAULT_SIGNALS,
     SIGNALS,
@@ -70,8 +70,6 @@ COMBINATION_SIGNALS = (
 """What the combination adds to the paper's three signals (the tractor's)."""
 RUN_TIMEOUT_S = 300.0
 EXIT_BAD_INPUT = 2
-DOMAIN_IDS = range(0, 102)
-"""Domain ids that Fast DDS maps to valid ports on Linux."""
 
 
 @dataclass(frozen=True)
@@ -148,12 +146,9 @@ class DemoError(RuntimeError):
 
 def _domain_id(text: str) -> int:
     try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value not in DOMAIN_IDS:
-        raise argparse.ArgumentTypeError(f"must be 0 to {DOMAIN_IDS[-1]}, got {value}")
-    return value
+        return parse_domain_id(text, "the id")
+    except DomainError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -161,11 +156,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="Run the paper scenario through sim_node twice (Heun 0.01 s; exact 0.001 s "
-        "as the reference), compare the logs with ride_verify and print the result beside the "
-        "paper's reported values.",
-        epilog="The demo's own files in the output folder (the two logs, verification.json, "
-        "report.md, plots/*.png) are replaced on every run; other files are left alone. "
-        "Exit status: 0 pass, 1 fail, 2 bad input or a failed run.",
+        "as the\nreference), compare the logs with ride_verify and print the result beside the "
+        "paper's\nreported values.",
+        epilog="The demo's own files in the output folder (the two logs, verification.json,\n"
+        "report.md, plots/*.png) are replaced on every run; other files are left alone.\n\n"
+        "examples:\n"
+        "  ride_demo\n"
+        "  ride_demo --vehicle tractor_semitrailer --output /tmp/combination\n"
+        "  ride_demo --domain-id 42\n"
+        "  ROS_DOMAIN_ID=42 ride_demo\n\n"
+        "exit status: 0 pass, 1 fail, 2 bad input or a failed run",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
         "--output",
@@ -185,8 +186,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--domain-id",
         type=_domain_id,
         metavar="ID",
-        help="ROS_DOMAIN_ID of the runs (default: the caller's ROS_DOMAIN_ID if set, "
-        "else a free id leased on this host)",
+        help="ROS_DOMAIN_ID of the runs, 0 to 232 (default: the caller's ROS_DOMAIN_ID if "
+        "set, else a free id leased on this host, 1 to 101)",
     )
     return parser
 

@@ -7,7 +7,13 @@ import sys
 
 import pytest
 
-from tractor_ride_ros.ros.domain import DOMAIN_IDS, DomainError, lease_domain
+from tractor_ride_ros.ros.domain import (
+    DOMAIN_IDS,
+    VALID_DOMAIN_IDS,
+    DomainError,
+    lease_domain,
+    parse_domain_id,
+)
 
 
 def test_leases_held_at_once_never_share_an_id() -> None:
@@ -44,7 +50,24 @@ def test_the_callers_domain_is_the_only_one_leased_and_waits_its_turn() -> None:
         assert again.domain_id == 77
 
 
-@pytest.mark.parametrize("text", ["abc", "-1", "233", "1.5"])
+@pytest.mark.parametrize("text", ["abc", "-1", "233", "1.5", "\u00b2", "\u0663"])
 def test_a_malformed_ros_domain_id_is_refused_with_its_value(text: str) -> None:
-    with pytest.raises(DomainError, match="ROS_DOMAIN_ID"):
+    with pytest.raises(DomainError, match=f"ROS_DOMAIN_ID must be .* got {text!r}"):
         lease_domain({"ROS_DOMAIN_ID": text})
+
+
+@pytest.mark.parametrize("domain_id", [0, 101, 102, 214, 215, 232])
+def test_a_caller_may_choose_any_id_ros_2_documents(domain_id: int) -> None:
+    assert parse_domain_id(str(domain_id)) == domain_id
+
+
+def test_the_ids_chosen_without_the_caller_keep_to_the_safe_range_without_0() -> None:
+    assert set(DOMAIN_IDS) <= set(VALID_DOMAIN_IDS)
+    assert 0 not in DOMAIN_IDS  # everyone's default
+    assert max(DOMAIN_IDS) == 101  # 102-214 meet Linux's default ephemeral ports
+
+
+@pytest.mark.parametrize("domain_id", [150, 232])
+def test_a_callers_id_beyond_the_safe_range_is_leased_as_asked(domain_id: int) -> None:
+    with lease_domain({"ROS_DOMAIN_ID": f" {domain_id} "}) as lease:
+        assert lease.domain_id == domain_id

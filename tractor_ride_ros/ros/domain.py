@@ -8,6 +8,16 @@ one id cannot coexist, whether they are in one process, in two xdist workers or 
 When the caller sets ``ROS_DOMAIN_ID``, that id is honoured: every lease takes it, waiting for
 the one before to be released, so the graphs that share it run one after another. Otherwise the
 first free id of :data:`DOMAIN_IDS` is leased. Nothing here imports rclpy.
+
+One rule decides which ids a caller may choose (``ROS_DOMAIN_ID``, ``ride_demo --domain-id``):
+:func:`parse_domain_id`, over :data:`VALID_DOMAIN_IDS`. ROS 2's "The ROS_DOMAIN_ID" (Concepts,
+About Domain ID) derives 0–232 from the DDS port formula (``7400 + 250 * id + ...`` must stay
+below 65536), and calls 0–101 the safe choice: on Linux the kernel hands out ephemeral ports
+32768–60999 by default, which ids 102–214 overlap (215–232 are above them again). Ids of that
+overlap work (Fast DDS discovers and delivers on them here) but may meet a port another program
+holds, and the higher the id the fewer participants fit below 65536 (about 60 processes per host
+at 232). So a caller's explicit id is honoured across the whole valid range, and only the ids
+this module chooses by itself keep to the safe range, without 0, everyone's default.
 """
 
 from __future__ import annotations
@@ -21,8 +31,11 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Self
 
+VALID_DOMAIN_IDS = range(0, 233)
+"""Ids a caller may choose: 0–232, every id whose DDS ports fit in 16 bits."""
+
 DOMAIN_IDS = range(1, 102)
-"""Ids chosen from when the caller sets none: 1–101, the range safe for any host's ports."""
+"""Ids chosen from when the caller sets none: 1–101, clear of Linux's ephemeral ports and of 0."""
 
 LOCK_DIR = Path(tempfile.gettempdir()) / "tractor_ride_ros-domains"
 """Where the lease files live (one per id)."""
@@ -68,14 +81,27 @@ def _try_lock(domain_id: int, *, block: bool) -> IO[bytes] | None:
     return handle
 
 
+def parse_domain_id(text: str, what: str = "ROS_DOMAIN_ID") -> int:
+    """The domain id ``text`` names, one of :data:`VALID_DOMAIN_IDS`.
+
+    Raises
+    ------
+    DomainError
+        ``text`` is not a whole number in that range; the message names ``what``.
+    """
+    stripped = text.strip()
+    if not (stripped.isascii() and stripped.isdigit()) or int(stripped) not in VALID_DOMAIN_IDS:
+        raise DomainError(
+            f"{what} must be a whole number from {VALID_DOMAIN_IDS[0]} to "
+            f"{VALID_DOMAIN_IDS[-1]}, got {text!r}"
+        )
+    return int(stripped)
+
+
 def requested_domain(environ: Mapping[str, str] | None = None) -> int | None:
-    """The caller's ``ROS_DOMAIN_ID`` (0–232), or None when it is unset or empty."""
+    """The caller's ``ROS_DOMAIN_ID`` (see :func:`parse_domain_id`), or None if unset or empty."""
     text = (os.environ if environ is None else environ).get("ROS_DOMAIN_ID", "").strip()
-    if not text:
-        return None
-    if not text.isdigit() or int(text) > 232:
-        raise DomainError(f"ROS_DOMAIN_ID must be an integer from 0 to 232, got {text!r}")
-    return int(text)
+    return parse_domain_id(text) if text else None
 
 
 def lease_domain(
@@ -105,4 +131,13 @@ def lease_domain(
         time.sleep(0.05)
 
 
-__all__ = ["DOMAIN_IDS", "LOCK_DIR", "DomainError", "DomainLease", "lease_domain"]
+__all__ = [
+    "DOMAIN_IDS",
+    "LOCK_DIR",
+    "VALID_DOMAIN_IDS",
+    "DomainError",
+    "DomainLease",
+    "lease_domain",
+    "parse_domain_id",
+    "requested_domain",
+]
