@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.metadata
+import random
 import re
 from pathlib import Path
 
@@ -35,7 +36,15 @@ def _files(tmp_path: Path) -> dict[str, Path]:
     listed.write_text("[1, 2, 3]\n")
     csv = tmp_path / "latin1.csv"
     csv.write_bytes("x,z_left,z_right\n0,0,0\n1,0,0 # côte\n".encode("latin-1"))
-    return {"binary": binary, "latin1": latin1, "list": listed, "csv": csv}
+    binary_csv = tmp_path / "binary.csv"
+    binary_csv.write_bytes(random.Random(9).randbytes(4096) + b"\x00" * 16)
+    return {
+        "binary": binary,
+        "latin1": latin1,
+        "list": listed,
+        "csv": csv,
+        "binary_csv": binary_csv,
+    }
 
 
 CASES = {
@@ -85,14 +94,18 @@ def test_a_vehicle_or_scenario_file_that_is_not_a_yaml_mapping_is_named(
     assert_refused(status, stderr, f"parameter {parameter}: {path}")
 
 
-def test_a_latin1_road_csv_of_a_scenario_is_refused_naming_the_scenario(
-    ros_graph: RosGraph, tmp_path: Path
+@pytest.mark.parametrize("kind", ["csv", "binary_csv"])
+def test_a_latin1_or_binary_road_csv_of_a_scenario_is_refused_naming_scenario_and_csv(
+    ros_graph: RosGraph, tmp_path: Path, kind: str
 ) -> None:
-    scenario = _scenario(tmp_path, type="csv", file=str(_files(tmp_path)["csv"]))
+    csv = _files(tmp_path)[kind]
+    scenario = _scenario(tmp_path, type="csv", file=str(csv))
     status, stderr = run(
         ros_graph, "sim_node", *ros_args("record:=false", f"scenario_file:={scenario}")
     )
-    assert_refused(status, stderr, "parameter scenario_file: ", "UTF-8")
+    assert_refused(
+        status, stderr, f"parameter scenario_file: {scenario}: road.file: {csv}: not UTF-8 text"
+    )
 
 
 BUMP = {

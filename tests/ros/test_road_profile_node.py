@@ -1,10 +1,13 @@
 from __future__ import annotations
 
+import random
 import signal
 import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
+import yaml
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 from std_msgs.msg import Float64MultiArray
@@ -124,6 +127,51 @@ def test_a_missing_csv_file_stops_the_node_with_a_message_naming_it(
     assert node.returncode == 2
     assert f"{missing}: cannot read" in stderr
     assert "Traceback" not in stderr
+
+
+NOT_UTF8 = {
+    "binary": random.Random(9).randbytes(4096) + b"\x00" * 16,
+    "latin1": "x,z_left,z_right\n0,0,0\n1,0,0 # c\u00f4te\n".encode("latin-1"),
+}
+"""What a road or scenario file that is not UTF-8 text may hold: bytes with NULs, Latin-1."""
+
+
+def _refusal(graph: RosGraph, *params: str) -> str:
+    """Start the node with ``-p`` for each of ``params``; its stderr, once it exits 2."""
+    args = [arg for param in params for arg in ("-p", param)]
+    node = graph.start([EXECUTABLE, "--ros-args", *args])
+    _, stderr = node.communicate(timeout=PATIENCE_S)
+    assert node.returncode == 2, stderr
+    assert "Traceback" not in stderr, stderr
+    return stderr
+
+
+@pytest.mark.parametrize("kind", NOT_UTF8)
+@pytest.mark.parametrize(
+    ("parameter", "suffix"), [("csv_file", ".csv"), ("scenario_file", ".yaml")]
+)
+def test_a_file_that_is_not_utf8_text_stops_the_node_naming_parameter_and_file(
+    ros_graph: RosGraph, tmp_path: Path, parameter: str, suffix: str, kind: str
+) -> None:
+    path = tmp_path / f"{kind}{suffix}"
+    path.write_bytes(NOT_UTF8[kind])
+    stderr = _refusal(ros_graph, f"{parameter}:={path}")
+    assert f"road_profile_node: error: parameter {parameter}: {path}: not UTF-8 text" in stderr
+
+
+@pytest.mark.parametrize("kind", NOT_UTF8)
+def test_a_scenarios_road_csv_that_is_not_utf8_text_is_named_with_its_field(
+    ros_graph: RosGraph, tmp_path: Path, kind: str
+) -> None:
+    csv = tmp_path / f"{kind}.csv"
+    csv.write_bytes(NOT_UTF8[kind])
+    scenario = tmp_path / "scenario.yaml"
+    road = {"type": "csv", "file": str(csv)}
+    scenario.write_text(
+        yaml.safe_dump({"name": "s", "speed_m_per_s": 10.0, "duration_s": 1.0, "road": road})
+    )
+    stderr = _refusal(ros_graph, f"scenario_file:={scenario}")
+    assert f"parameter scenario_file: {scenario}: road.file: {csv}: not UTF-8 text" in stderr
 
 
 def test_two_road_sources_at_once_are_refused(ros_graph: RosGraph) -> None:

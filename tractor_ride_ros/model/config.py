@@ -19,6 +19,11 @@ from tractor_ride_ros.model.errors import ConfigError
 _MISSING: Any = object()
 
 
+def not_utf8(error: UnicodeDecodeError) -> str:
+    """Why a file's bytes are not UTF-8 text, and where (for a message that names the file)."""
+    return f"not UTF-8 text: {error.reason} at byte {error.start}"
+
+
 def load_yaml(path: str | Path) -> Section:
     """Read a YAML file whose top level is a mapping, as a :class:`Section`."""
     path = Path(path)
@@ -26,6 +31,8 @@ def load_yaml(path: str | Path) -> Section:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise ConfigError(f"{path}: cannot read: {error.strerror or error}") from error
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: {not_utf8(error)}") from error
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tractor_ride_ros.model.config import not_utf8
 from tractor_ride_ros.model.errors import RoadError
 from tractor_ride_ros.model.road import SampledRoad
 
@@ -32,6 +33,8 @@ def load_road_csv(
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise RoadError(f"{path}: cannot read: {error.strerror or error}") from error
+    except UnicodeDecodeError as error:
+        raise RoadError(f"{path}: {not_utf8(error)}") from error
     lines = [
         (number, line)
         for number, line in enumerate(text.splitlines(), start=1)

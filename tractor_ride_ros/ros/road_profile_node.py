@@ -146,11 +146,6 @@ def _built(name: str, path: str, loader: Any) -> Any:
         return loader(path)
     except ModelError as error:
         raise RoadSourceError(f"parameter {name}: {error}") from None
-    except UnicodeDecodeError as error:
-        raise RoadSourceError(
-            f"parameter {name}: {path}: cannot read a file it names as UTF-8 text: "
-            f"{error.reason} at byte {error.start}"
-        ) from None
     except (*CHECK_FAILURES, MemoryError, RecursionError) as error:
         raise RoadSourceError(f"parameter {name}: {path}: {error}") from None
 

@@ -390,11 +390,6 @@ def _scenario_default(scenario: Scenario, name: str) -> Any:
 
 
 def _file_error(path: str, error: BaseException) -> str:
-    if isinstance(error, UnicodeDecodeError):
-        return (
-            f"{path}: cannot read a file it names as UTF-8 text: {error.reason} at byte "
-            f"{error.start}"
-        )
     if isinstance(error, MemoryError):
         return f"{path}: what it describes does not fit in memory"
     return f"{path}: {error}"
