@@ -151,6 +151,34 @@ def test_a_params_file_that_cannot_be_read_ends_every_node_with_status_2(
     assert_refused(status, stderr, f"{name}: error: cannot start", str(path))
 
 
+@pytest.mark.parametrize("name", NODES)
+def test_an_empty_parameter_value_ends_every_node_with_status_2_naming_it(
+    ros_graph: RosGraph, name: str
+) -> None:
+    from tractor_ride_ros.ros.parameter_docs import node_specs  # noqa: PLC0415
+
+    for parameter in list(node_specs()[name])[:2]:
+        status, stderr = run(ros_graph, name, *ros_args(f"{parameter}:="))
+        assert_refused(status, stderr, f"{name}: error: cannot start", f"-p {parameter}:='")
+
+
+def test_overwriting_a_symlinked_bag_path_replaces_the_link_never_its_target(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    target, link = tmp_path / "precious.mcap", tmp_path / "latest.mcap"
+    target.write_bytes(b"precious\n")
+    link.symlink_to(target)
+    params = ("realtime:=false", "duration:=0.5", f"bag_path:={link}")
+    status, stderr = run(ros_graph, "sim_node", *ros_args(*params))
+    assert_refused(status, stderr, f"parameter bag_path: {link} exists already")
+    assert link.is_symlink()
+    status, stderr = run(ros_graph, "sim_node", *ros_args(*params, "overwrite:=true"))
+    assert status == 0, stderr
+    assert target.read_bytes() == b"precious\n"
+    assert not link.is_symlink()  # the link itself became the log
+    assert read_metadata(link)["run"]["duration_s"] == "0.5"
+
+
 def test_resimulating_a_log_onto_itself_is_refused_and_the_log_kept(
     ros_graph: RosGraph, tmp_path: Path
 ) -> None:
