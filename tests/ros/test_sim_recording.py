@@ -319,6 +319,7 @@ def test_a_disk_full_mid_run_stops_the_node_with_the_reason_and_leaves_a_readabl
     assert process.returncode == ExitStatus.LOG_FAILED, stderr
     assert "Traceback" not in stderr
     assert f"writing log {log} failed: File too large" in stderr
+    assert "log complete" not in stderr  # a failed log is never called complete
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LogTruncatedWarning)
         poses = [m.log_time_ns for m in read_messages(log, topics=["/body_pose"])]
