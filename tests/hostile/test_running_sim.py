@@ -15,9 +15,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from mcap.reader import make_reader
 from std_msgs.msg import Float64MultiArray
 
 from tests.hostile.nodes import executable, finish, ros_args, set_parameters
@@ -27,7 +29,7 @@ from tests.ros.test_sim_node import Diagnostics, States
 from tests.ros.test_sim_recording import by_topic, decoded
 from tests.ros.test_sim_start import call_start
 from tractor_ride_ros.interface import encode_road_profile
-from tractor_ride_ros.model import SampledRoad
+from tractor_ride_ros.model import INTEGRATORS, SampledRoad
 from tractor_ride_ros.ros.qos import ROAD_QOS
 from tractor_ride_ros.ros.sim_parameters import SPECS
 
@@ -174,22 +176,34 @@ def test_two_nodes_of_each_kind_in_two_namespaces_name_their_diagnostics_apart(
     assert not any(name.startswith(("sim_node:", "rollover:")) for name, _ in names)
 
 
+@pytest.mark.parametrize("integrator", sorted(INTEGRATORS))
 def test_an_output_that_becomes_non_finite_stops_the_run_before_it_is_published(
-    ros_graph: RosGraph, tmp_path: Path
+    ros_graph: RosGraph, tmp_path: Path, integrator: str
 ) -> None:
+    # The defect differed by integrator: heun stopped with an overflow in the model, exact
+    # published NaN/inf in every message while /diagnostics said OK.
     road, scenario, log = tmp_path / "huge.csv", tmp_path / "huge.yaml", tmp_path / "run.mcap"
     road.write_text("x,z_left,z_right\n0,0,0\n5,0,0\n5.01,1e306,0\n100,1e306,0\n")
     scenario.write_text(
         f"name: huge\nspeed_m_per_s: 10.0\nduration_s: 5.0\nroad: {{type: csv, file: {road}}}\n"
     )
     status, stderr = finish(
-        _sim(ros_graph, "realtime:=false", f"scenario_file:={scenario}", f"bag_path:={log}"),
+        _sim(
+            ros_graph,
+            "realtime:=false",
+            f"integrator:={integrator}",
+            f"scenario_file:={scenario}",
+            f"bag_path:={log}",
+        ),
         PATIENCE_S,
     )
     assert status == 1, stderr
     assert "model stopped: " in stderr and "non-finite" in stderr
     assert "Traceback" not in stderr and "RuntimeWarning" not in stderr
     assert "log complete" in stderr
+    with log.open("rb") as stream:
+        run = next(r for r in make_reader(stream).iter_metadata() if r.name == "run")
+    assert run.metadata["integrator"] == integrator
     rows = decoded(log)  # complete and indexed, and read by rosbags
     numbers = [n for _, _, _, value in rows for n in _numbers(value)]
     assert numbers and all(math.isfinite(n) for n in numbers)

@@ -50,7 +50,6 @@ import contextlib
 import dataclasses
 import sys
 import time
-import warnings
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -841,9 +840,10 @@ HELP = NodeHelp(
 def main(args: list[str] | None = None) -> int:
     """Run ``sim_node``; SIGINT and SIGTERM stop it cleanly (exit 0) with a complete log."""
     # An overflow in the model is caught as a non-finite output, which stops the run with its
-    # reason; numpy's own warning about it would only repeat that.
-    warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"tractor_ride_ros\.model")
-    return run_node(NODE_NAME, SimNode, args, HELP.text())
+    # reason; numpy's own warning about it would only repeat that. Its error state, not a
+    # warnings filter by module: numpy attributes some warnings (``ndarray.sum``) to itself.
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        return run_node(NODE_NAME, SimNode, args, HELP.text())
 
 
 if __name__ == "__main__":
