@@ -18,24 +18,29 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
+from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
+from std_srvs.srv import Trigger
 
 from tests.log.test_writer import plain
 from tests.ros.graph import PATIENCE_S, RosGraph
 from tests.ros.probe import Probe, probe
 from tests.ros.test_replay_node import LISTEN_QOS
+from tests.ros.test_sim_node import Diagnostics
 from tractor_ride_ros import __version__
 from tractor_ride_ros.interface import (
     ExitStatus,
     RunRecord,
     default_vehicle_naming,
+    encode_road_profile,
     vehicle_topics,
 )
 from tractor_ride_ros.log import LogTruncatedWarning, read_messages
-from tractor_ride_ros.model import default_config_dir, load_scenario, load_vehicle
-from tractor_ride_ros.ros.qos import STATE_QOS
+from tractor_ride_ros.model import SampledRoad, default_config_dir, load_scenario, load_vehicle
+from tractor_ride_ros.ros.qos import ROAD_QOS, STATE_QOS
 from tractor_ride_ros.ros.rollover_monitor import WARNING_QOS
 
 BIN = Path(sys.executable).parent
@@ -325,6 +330,102 @@ def test_a_disk_full_mid_run_stops_the_node_with_the_reason_and_leaves_a_readabl
         poses = [m.log_time_ns for m in read_messages(log, topics=["/body_pose"])]
     assert len(poses) > 100
     assert poses == [k * DT_NS for k in range(len(poses))]
+
+
+PUBLISHED_ROAD = np.array(
+    [[-10.0, 0.0, 0.0], [20.0, 0.0, 0.0], [20.5, 0.04, 0.0], [80.0, 0.04, 0.0]]
+)
+"""A 4 cm step under the left track at 20 m, rows ``x, z_left, z_right``."""
+
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+ROAD_TYPE = TYPES["/road_profile"]
+ROAD_PADDING = slice(49, 52)
+"""The 3 bytes that align the size after the 17-byte label ``x,z_left,z_right`` in the
+road_profile of :func:`_road_bytes_with_padding_not_zero`."""
+
+
+def _road_bytes_with_padding_not_zero(rows: np.ndarray) -> bytes:
+    """``rows`` serialised by rclpy, with padding as its memory may leave it (0xa5, not 0)."""
+    count = rows.shape[0]
+    layout = MultiArrayLayout(
+        dim=[
+            MultiArrayDimension(label="samples", size=count, stride=3 * count),
+            MultiArrayDimension(label="x,z_left,z_right", size=3, stride=3),
+        ],
+        data_offset=0,
+    )
+    data = bytearray(
+        serialize_message(Float64MultiArray(layout=layout, data=rows.ravel().tolist()))
+    )
+    data[ROAD_PADDING] = b"\xa5" * 3
+    message = TYPESTORE.deserialize_cdr(bytes(data), ROAD_TYPE)
+    assert plain(message) == plain(
+        TYPESTORE.deserialize_cdr(encode_road_profile(SampledRoad.from_rows(rows)), ROAD_TYPE)
+    )  # padding: the same message
+    assert bytes(TYPESTORE.serialize_cdr(message, ROAD_TYPE)) != bytes(data)
+    return bytes(data)
+
+
+def _record_a_run_on_a_published_road(graph: RosGraph, log: Path) -> None:
+    """A paused sim_node takes a road from an rclpy publisher, then runs 1 s into ``log``."""
+    with probe(graph) as listener:
+        publisher = listener.node.create_publisher(Float64MultiArray, "road_profile", ROAD_QOS)
+        diagnostics = Diagnostics(listener)
+        process = graph.start(
+            sim_args(
+                "realtime:=false",
+                "duration:=1.0",
+                "diagnostics_period:=0.1",
+                "start_paused:=true",
+                f"bag_path:={log}",
+            )
+        )
+        publisher.publish(_road_bytes_with_padding_not_zero(PUBLISHED_ROAD))
+        taken = listener.spin_until(lambda: diagnostics.number("road_updates") >= 1, PATIENCE_S)
+        assert taken, "the published road was not taken"
+        client = listener.node.create_client(Trigger, "/sim_node/start")
+        assert client.wait_for_service(timeout_sec=PATIENCE_S), "no /sim_node/start"
+        future = client.call_async(Trigger.Request())
+        assert listener.spin_until(future.done, PATIENCE_S), "no answer from /sim_node/start"
+        assert future.result().success, future.result().message
+    _, stderr = process.communicate(timeout=PATIENCE_S)
+    assert process.returncode == 0, stderr
+
+
+def _raw(log: Path, topics: tuple[str, ...]) -> list[tuple[str, int, bytes, bytes]]:
+    """(topic, log time, recorded bytes, the bytes rosbags serialises after deserialising)."""
+    rows = []
+    with AnyReader([log]) as reader:
+        typestore = reader.typestore
+        connections = [c for c in reader.connections if c.topic in topics]
+        for connection, log_time, raw in reader.messages(connections=connections):
+            again = typestore.serialize_cdr(
+                typestore.deserialize_cdr(raw, connection.msgtype), connection.msgtype
+            )
+            rows.append((connection.topic, log_time, bytes(raw), bytes(again)))
+    return rows
+
+
+def test_diagnostics_and_a_road_from_an_rclpy_publisher_are_recorded_with_zero_padding(
+    ros_graph: RosGraph, tmp_path: Path
+) -> None:
+    # rclpy's serializer leaves padding bytes as they were in memory: the road arrives in such
+    # bytes, and /diagnostics once went out in them. A log holds neither: every message is
+    # rosbags' own serialisation of what it decodes, and identical runs log identical bytes.
+    topics = ("/diagnostics", "/road_profile")
+    first, second = tmp_path / "first.mcap", tmp_path / "second.mcap"
+    _record_a_run_on_a_published_road(ros_graph, first)
+    _record_a_run_on_a_published_road(ros_graph, second)
+    rows = _raw(first, topics)
+    counts = Counter(topic for topic, *_ in rows)
+    assert counts["/road_profile"] == 1 and counts["/diagnostics"] >= 10, counts
+    for topic, log_time, raw, again in rows:
+        assert raw == again, f"{topic} at {log_time} ns: padding not zero"
+    road = by_topic(decoded(first))["/road_profile"]
+    assert road[0][0] == 0  # the published road is the road of step 0
+    assert np.array(road[0][2]["data"]).reshape(-1, 3) == pytest.approx(PUBLISHED_ROAD)
+    assert [row[:3] for row in _raw(second, topics)] == [row[:3] for row in rows]
 
 
 ONE_SIDED_STEP = {
