@@ -26,8 +26,8 @@ from tests.hostile.nodes import executable, finish, ros_args, set_parameters
 from tests.ros.graph import PATIENCE_S, RosGraph
 from tests.ros.probe import probe
 from tests.ros.test_sim_node import Diagnostics, States
-from tests.ros.test_sim_recording import by_topic, decoded
-from tests.ros.test_sim_start import call_start
+from tests.ros.test_sim_recording import DT_NS, by_topic, decoded
+from tests.ros.test_sim_start import Received, call_start
 from tractor_ride_ros.interface import encode_road_profile
 from tractor_ride_ros.model import INTEGRATORS, SampledRoad
 from tractor_ride_ros.ros.qos import ROAD_QOS
@@ -251,25 +251,40 @@ def test_a_stalled_reliable_subscriber_is_counted_as_possibly_missing_states(
     assert status == 0, stderr
 
 
-def test_a_catch_up_burst_is_caught_up_and_its_size_reported(
+def test_a_catch_up_burst_is_caught_up_its_size_reported_and_nothing_lost_by_a_subscriber(
     ros_graph: RosGraph, tmp_path: Path
 ) -> None:
+    # The burst is the node's (30 steps at once), not the subscriber's: the probe is healthy,
+    # reliable and depth 10, and receives every state of it. states_possibly_missed is not
+    # asserted: on a loaded machine an acknowledgement later than the gate's 50 ms timeout is
+    # counted though nothing was lost.
     log = tmp_path / "run.mcap"
     with probe(ros_graph) as listener:
         diagnostics = Diagnostics(listener)
+        received = Received(listener)
         sim = _sim(ros_graph, f"bag_path:={log}", "diagnostics_period:=0.1")
-        assert listener.spin_until(lambda: diagnostics.number("steps") > 20, PATIENCE_S)
+        assert listener.spin_until(lambda: received.count() > 20, PATIENCE_S), "no states"
+        before = max(max(stamps) for stamps in received.stamps.values())
         os.kill(sim.pid, signal.SIGSTOP)  # 0.3 s without a tick: 30 steps due at once
         listener.spin_until(lambda: False, 0.3)
         os.kill(sim.pid, signal.SIGCONT)
         listener.spin_until(lambda: diagnostics.number("max_steps_per_tick") >= 25, PATIENCE_S)
+        after = before + 100 * DT_NS  # the burst and the steps that follow it
+        assert listener.spin_until(
+            lambda: all(stamps[-1:] >= [after] for stamps in received.stamps.values()),
+            PATIENCE_S,
+        ), "the states after the burst did not come"
         sim.send_signal(signal.SIGINT)
-        status, _ = finish(sim, PATIENCE_S)
-    assert status == 0
+        status, stderr = finish(sim, PATIENCE_S)
+    assert status == 0, stderr
     assert diagnostics.number("max_steps_per_tick") >= 25
     assert diagnostics.number("overruns") >= 1
     stamps = [stamp for _, stamp, _ in by_topic(decoded(log))["/body_pose"]]
-    assert np.all(np.diff(stamps) == 10_000_000)  # the log keeps every state of the burst
+    assert np.all(np.diff(stamps) == DT_NS)  # the log keeps every state of the burst
+    for topic, got in received.stamps.items():  # and so does the subscriber, from its first
+        expected = [s for s in stamps if got[0] <= s <= got[-1]]
+        assert got == expected, f"{topic}: {len(expected) - len(got)} of {len(expected)} lost"
+        assert got[0] <= before and got[-1] >= after
 
 
 PARAMETER_NAMES = [
