@@ -15,19 +15,21 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from mcap.reader import make_reader
 from std_msgs.msg import Float64MultiArray
 
 from tests.hostile.nodes import executable, finish, ros_args, set_parameters
 from tests.ros.graph import PATIENCE_S, RosGraph
 from tests.ros.probe import probe
 from tests.ros.test_sim_node import Diagnostics, States
-from tests.ros.test_sim_recording import by_topic, decoded
-from tests.ros.test_sim_start import call_start
+from tests.ros.test_sim_recording import DT_NS, by_topic, decoded
+from tests.ros.test_sim_start import Received, call_start
 from tractor_ride_ros.interface import encode_road_profile
-from tractor_ride_ros.model import SampledRoad
+from tractor_ride_ros.model import INTEGRATORS, SampledRoad
 from tractor_ride_ros.ros.qos import ROAD_QOS
 from tractor_ride_ros.ros.sim_parameters import SPECS
 
@@ -174,22 +176,34 @@ def test_two_nodes_of_each_kind_in_two_namespaces_name_their_diagnostics_apart(
     assert not any(name.startswith(("sim_node:", "rollover:")) for name, _ in names)
 
 
+@pytest.mark.parametrize("integrator", sorted(INTEGRATORS))
 def test_an_output_that_becomes_non_finite_stops_the_run_before_it_is_published(
-    ros_graph: RosGraph, tmp_path: Path
+    ros_graph: RosGraph, tmp_path: Path, integrator: str
 ) -> None:
+    # The defect differed by integrator: heun stopped with an overflow in the model, exact
+    # published NaN/inf in every message while /diagnostics said OK.
     road, scenario, log = tmp_path / "huge.csv", tmp_path / "huge.yaml", tmp_path / "run.mcap"
     road.write_text("x,z_left,z_right\n0,0,0\n5,0,0\n5.01,1e306,0\n100,1e306,0\n")
     scenario.write_text(
         f"name: huge\nspeed_m_per_s: 10.0\nduration_s: 5.0\nroad: {{type: csv, file: {road}}}\n"
     )
     status, stderr = finish(
-        _sim(ros_graph, "realtime:=false", f"scenario_file:={scenario}", f"bag_path:={log}"),
+        _sim(
+            ros_graph,
+            "realtime:=false",
+            f"integrator:={integrator}",
+            f"scenario_file:={scenario}",
+            f"bag_path:={log}",
+        ),
         PATIENCE_S,
     )
     assert status == 1, stderr
     assert "model stopped: " in stderr and "non-finite" in stderr
     assert "Traceback" not in stderr and "RuntimeWarning" not in stderr
     assert "log complete" in stderr
+    with log.open("rb") as stream:
+        run = next(r for r in make_reader(stream).iter_metadata() if r.name == "run")
+    assert run.metadata["integrator"] == integrator
     rows = decoded(log)  # complete and indexed, and read by rosbags
     numbers = [n for _, _, _, value in rows for n in _numbers(value)]
     assert numbers and all(math.isfinite(n) for n in numbers)
@@ -237,25 +251,40 @@ def test_a_stalled_reliable_subscriber_is_counted_as_possibly_missing_states(
     assert status == 0, stderr
 
 
-def test_a_catch_up_burst_is_caught_up_and_its_size_reported(
+def test_a_catch_up_burst_is_caught_up_its_size_reported_and_nothing_lost_by_a_subscriber(
     ros_graph: RosGraph, tmp_path: Path
 ) -> None:
+    # The burst is the node's (30 steps at once), not the subscriber's: the probe is healthy,
+    # reliable and depth 10, and receives every state of it. states_possibly_missed is not
+    # asserted: on a loaded machine an acknowledgement later than the gate's 50 ms timeout is
+    # counted though nothing was lost.
     log = tmp_path / "run.mcap"
     with probe(ros_graph) as listener:
         diagnostics = Diagnostics(listener)
+        received = Received(listener)
         sim = _sim(ros_graph, f"bag_path:={log}", "diagnostics_period:=0.1")
-        assert listener.spin_until(lambda: diagnostics.number("steps") > 20, PATIENCE_S)
+        assert listener.spin_until(lambda: received.count() > 20, PATIENCE_S), "no states"
+        before = max(max(stamps) for stamps in received.stamps.values())
         os.kill(sim.pid, signal.SIGSTOP)  # 0.3 s without a tick: 30 steps due at once
         listener.spin_until(lambda: False, 0.3)
         os.kill(sim.pid, signal.SIGCONT)
         listener.spin_until(lambda: diagnostics.number("max_steps_per_tick") >= 25, PATIENCE_S)
+        after = before + 100 * DT_NS  # the burst and the steps that follow it
+        assert listener.spin_until(
+            lambda: all(stamps[-1:] >= [after] for stamps in received.stamps.values()),
+            PATIENCE_S,
+        ), "the states after the burst did not come"
         sim.send_signal(signal.SIGINT)
-        status, _ = finish(sim, PATIENCE_S)
-    assert status == 0
+        status, stderr = finish(sim, PATIENCE_S)
+    assert status == 0, stderr
     assert diagnostics.number("max_steps_per_tick") >= 25
     assert diagnostics.number("overruns") >= 1
     stamps = [stamp for _, stamp, _ in by_topic(decoded(log))["/body_pose"]]
-    assert np.all(np.diff(stamps) == 10_000_000)  # the log keeps every state of the burst
+    assert np.all(np.diff(stamps) == DT_NS)  # the log keeps every state of the burst
+    for topic, got in received.stamps.items():  # and so does the subscriber, from its first
+        expected = [s for s in stamps if got[0] <= s <= got[-1]]
+        assert got == expected, f"{topic}: {len(expected) - len(got)} of {len(expected)} lost"
+        assert got[0] <= before and got[-1] >= after
 
 
 PARAMETER_NAMES = [
