@@ -268,8 +268,8 @@ def test_a_map_or_csv_that_is_not_utf8_text_is_refused_naming_it(logs, tmp_path,
     csv = write_csv(tmp_path / "ok.csv", {"time": T, "roll": np.zeros_like(T)})
     ref = str(logs["reference"])
     cases = {
-        "/bin/ls: not a YAML text file": [str(csv), ref, "--reference-map", "/bin/ls"],
-        "latin1.yaml: not a YAML text file": [str(csv), ref, "--reference-map", str(latin1_map)],
+        "/bin/ls: not UTF-8 text": [str(csv), ref, "--reference-map", "/bin/ls"],
+        "latin1.yaml: not UTF-8 text": [str(csv), ref, "--reference-map", str(latin1_map)],
         "latin1.csv: not a CSV text file": [str(latin1_csv), ref, "--signals", "roll"],
         "ls: not a ": ["/bin/ls", ref, "--signals", "roll"],
     }

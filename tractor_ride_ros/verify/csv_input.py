@@ -139,9 +139,7 @@ def load_mapping(path: str | Path) -> ColumnMapping:
     """
     try:
         root = load_yaml(path)
-    except UnicodeDecodeError:
-        raise VerifyError(f"{path}: not a YAML text file (not UTF-8 text)") from None
-    except ConfigError as error:
+    except ConfigError as error:  # names the file: unreadable, not UTF-8, not YAML
         raise VerifyError(str(error)) from error
     try:
         root.only(("columns", "units"))
