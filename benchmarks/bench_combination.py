@@ -181,14 +181,8 @@ def in_process(count: int = 3000, rounds: int = 5) -> None:
     for _ in range(rounds):
         for name, file in VEHICLES.items():
             vehicle = load_combination(config / file)
-            stepper = Stepper(
-                RideSystem(vehicle),
-                scenario.sampled_road(),
-                integrator="exact",
-                dt=DT,
-                speed=scenario.speed,
-                start_position=scenario.start_position,
-                tire_liftoff=True,
+            stepper = Stepper.for_scenario(
+                RideSystem(vehicle), scenario, integrator="exact", dt=DT, tire_liftoff=True
             )
             encoder = VehicleEncoder(vehicle.units[0].vehicle if name == "tractor" else vehicle)
             model = encode = 0.0

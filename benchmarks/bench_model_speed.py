@@ -78,16 +78,7 @@ def alternating(
 
 
 def stepper(system: RideSystem, scenario: Scenario) -> Stepper:
-    return Stepper(
-        system,
-        scenario.sampled_road(),
-        integrator=scenario.integrator,
-        dt=scenario.dt,
-        speed=scenario.speed,
-        start_position=scenario.start_position,
-        tire_liftoff=scenario.tire_liftoff,
-        imu_point=IMU_POINT,
-    )
+    return Stepper.for_scenario(system, scenario, imu_point=IMU_POINT)
 
 
 def steps_of(system: RideSystem, scenario: Scenario) -> Callable[[], object]:

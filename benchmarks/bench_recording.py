@@ -148,9 +148,7 @@ def step_breakdown(folder: Path, count: int = 3000) -> None:
     config = default_config_dir()
     vehicle = load_vehicle(config / "tractor_3axle.yaml")
     scenario = load_scenario(config / "scenarios" / "paper_bump.yaml")
-    stepper = Stepper(
-        RideSystem(vehicle), scenario.sampled_road(), dt=DT, speed=25.0, tire_liftoff=False
-    )
+    stepper = Stepper.for_scenario(RideSystem(vehicle), scenario, integrator="exact", dt=DT)
     encoder = StepEncoder(vehicle.wheel_names)
     rclpy.init()
     node = rclpy.create_node("bench_recording_breakdown")

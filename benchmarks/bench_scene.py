@@ -50,11 +50,10 @@ def paper_steps(count: int) -> tuple[Stepper, list[tuple[RideOutputs, float, flo
     """The paper run's outputs, distance and front position at each of ``count`` steps."""
     config = default_config_dir()
     scenario = load_scenario(config / "scenarios" / "paper_bump.yaml")
-    stepper = Stepper(
+    stepper = Stepper.for_scenario(
         RideSystem(load_vehicle(config / "tractor_3axle.yaml")),
-        scenario.sampled_road(),
-        speed=scenario.speed,
-        start_position=scenario.start_position,
+        scenario,
+        integrator="exact",
         tire_liftoff=True,
     )
     steps = []

@@ -63,15 +63,7 @@ def simulate(title: str, vehicle_file: Path, scenario: Scenario) -> Run:
     vehicle = load_combination(vehicle_file)
     vehicle = vehicle if len(vehicle.units) > 1 else vehicle.units[0].vehicle
     system = RideSystem(vehicle)
-    stepper = Stepper(
-        system,
-        scenario.sampled_road(),
-        integrator=scenario.integrator,
-        dt=scenario.dt,
-        speed=scenario.speed,
-        tire_liftoff=True,
-        lateral=scenario.lateral,
-    )
+    stepper = Stepper.for_scenario(system, scenario, tire_liftoff=True)
     steps = round(scenario.duration / scenario.dt)
     outputs = [stepper.output()] + [stepper.step() for _ in range(steps)]
     stamps = np.arange(steps + 1, dtype=np.int64) * round(scenario.dt * 1e9)

@@ -11,7 +11,14 @@ import pytest
 import yaml
 
 from tests.model.helpers import table1_vehicle
-from tractor_ride_ros.model import ConfigError, default_config_dir, load_scenario, simulate
+from tractor_ride_ros.model import (
+    ConfigError,
+    RideSystem,
+    Stepper,
+    default_config_dir,
+    load_scenario,
+    simulate,
+)
 from tractor_ride_ros.model.lateral import DoubleLaneChange, JTurn, LaneChange, SteadyTurn
 from tractor_ride_ros.model.road import Trapezoid
 from tractor_ride_ros.model.scenario import scenario_from_mapping
@@ -121,3 +128,21 @@ def test_a_turn_combines_with_any_road() -> None:
     on_bump = simulate(table1_vehicle(), both).outputs
     assert np.abs(on_bump.roll - turn.roll).max() > 0.01  # the bump adds to the turn's roll
     assert np.all(on_bump.tire_load >= 0.0) and np.all(np.abs(on_bump.load_transfer_ratio) <= 1)
+
+
+def test_a_stepper_of_a_scenario_steps_what_simulate_runs_of_it() -> None:
+    scenario = load_scenario(SCENARIOS / "j_turn.yaml")
+    vehicle = table1_vehicle()
+    run = simulate(vehicle, scenario, duration=3.0, integrator="heun").outputs
+    stepper = Stepper.for_scenario(RideSystem(vehicle), scenario, integrator="heun")
+    assert (stepper.dt, stepper.speed, stepper.tire_liftoff) == (
+        scenario.dt,
+        scenario.speed,
+        scenario.tire_liftoff,
+    )
+    stepped = [stepper.output()] + [stepper.step() for _ in range(round(3.0 / scenario.dt))]
+    for signal in ("roll", "load_transfer_ratio", "tire_load"):
+        expected = np.asarray(getattr(run, signal))
+        got = np.array([getattr(out, signal) for out in stepped])
+        np.testing.assert_allclose(got, expected.reshape(got.shape), rtol=1e-9, atol=1e-12)
+    assert np.abs(run.load_transfer_ratio).max() > 0.1  # the turn is in it

@@ -30,14 +30,8 @@ MARKER_STEPS = 10
 def paper_stepper(vehicle: Vehicle = COMBINATION) -> Stepper:
     """The paper bump as sim_node steps it with lift-off and the exact integrator."""
     scenario = load_scenario(CONFIG / "scenarios" / "paper_bump.yaml")
-    return Stepper(
-        RideSystem(vehicle),
-        scenario.sampled_road(),
-        integrator="exact",
-        dt=DT,
-        speed=scenario.speed,
-        start_position=scenario.start_position,
-        tire_liftoff=True,
+    return Stepper.for_scenario(
+        RideSystem(vehicle), scenario, integrator="exact", dt=DT, tire_liftoff=True
     )
 
 

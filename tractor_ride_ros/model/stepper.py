@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,6 +33,9 @@ from tractor_ride_ros.model.road import RoadProfile, TrackKinks
 from tractor_ride_ros.model.road_input import WheelRoad, feature_kinks
 from tractor_ride_ros.model.step_map import StepMap
 from tractor_ride_ros.model.system import RideSystem
+
+if TYPE_CHECKING:
+    from tractor_ride_ros.model.scenario import Scenario
 
 
 def check_lateral(system: RideSystem, lateral: LateralProfile | None, what: str = "") -> None:
@@ -95,6 +99,34 @@ class Stepper:
         self.k = 0
         self.state = np.zeros(system.n_states)
         self._last: RideOutputs | None = None
+
+    @classmethod
+    def for_scenario(
+        cls,
+        system: RideSystem,
+        scenario: Scenario,
+        *,
+        integrator: str | None = None,
+        dt: float | None = None,
+        tire_liftoff: bool | None = None,
+        imu_point: Point | Sequence[Point] = (0.0, 0.0, 0.0),
+    ) -> Stepper:
+        """A stepper of ``scenario`` as it is written; a keyword given replaces its value.
+
+        The scenario gives the sampled road, speed, start, lateral input, integrator, step and
+        lift-off.
+        """
+        return cls(
+            system,
+            scenario.sampled_road(),
+            integrator=scenario.integrator if integrator is None else integrator,
+            dt=scenario.dt if dt is None else dt,
+            speed=scenario.speed,
+            start_position=scenario.start_position,
+            imu_point=imu_point,
+            tire_liftoff=scenario.tire_liftoff if tire_liftoff is None else tire_liftoff,
+            lateral=scenario.lateral,
+        )
 
     @property
     def road(self) -> RoadProfile:
