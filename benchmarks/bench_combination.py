@@ -190,15 +190,7 @@ def in_process(count: int = 3000, rounds: int = 5) -> None:
                 t0 = time.process_time()
                 outputs = stepper.step()
                 t1 = time.process_time()
-                state = encoder.state(
-                    outputs,
-                    k=k,
-                    distance=stepper.distance,
-                    position=stepper.position,
-                    speed=stepper.speed,
-                    road=stepper.road,
-                    stamp_ns=k * 10_000_000,
-                )
+                state = encoder.stepper_state(stepper, outputs, k * 10_000_000)
                 encoder.encode_step(state, marker_steps=10)
                 t2 = time.process_time()
                 model, encode = model + t1 - t0, encode + t2 - t1

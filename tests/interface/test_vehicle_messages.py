@@ -18,7 +18,6 @@ from tractor_ride_ros.interface import (
     InterfaceError,
     SceneEncoder,
     StepEncoder,
-    StepState,
     VehicleEncoder,
     VehicleNaming,
     WheelLoadsEncoder,
@@ -30,8 +29,6 @@ from tractor_ride_ros.interface import (
 from tractor_ride_ros.interface.unit_state import unit_views
 from tractor_ride_ros.model import (
     Combination,
-    RideOutputs,
-    Stepper,
     default_config_dir,
     load_combination,
     load_vehicle,
@@ -42,21 +39,6 @@ CONFIG = default_config_dir()
 TRACTOR = load_vehicle(CONFIG / "tractor_3axle.yaml")
 COMBINATION = load_combination(CONFIG / "tractor_semitrailer.yaml")
 FRAMES = {"odom_frame": "odom", "imu_frame": "imu_link"}
-
-
-def state_of(
-    encoder: VehicleEncoder, stepper: Stepper, outputs: RideOutputs, stamp_ns: int
-) -> StepState:
-    """The state of ``stepper``'s current step, whose outputs are ``outputs``, for ``encoder``."""
-    return encoder.state(
-        outputs,
-        k=stepper.k,
-        distance=stepper.distance,
-        position=stepper.position,
-        speed=stepper.speed,
-        road=stepper.road,
-        stamp_ns=stamp_ns,
-    )
 
 
 def test_the_combination_is_named_from_its_file_without_a_second_prefix() -> None:
@@ -126,7 +108,7 @@ def test_the_fifth_wheel_wrench_carries_the_load_and_the_moment_on_the_kingpin()
     seen = []
     for step in range(400):  # the bump passes both units by 4 s
         outputs = stepper.step() if step else stepper.output()
-        payloads = dict(encoder.encode_step(state_of(encoder, stepper, outputs, step * 10**7)))
+        payloads = dict(encoder.encode_step(encoder.stepper_state(stepper, outputs, step * 10**7)))
         data = payloads[FIFTH_WHEEL_WRENCH.name]
         by_rosbags = decoded(data, FIFTH_WHEEL_WRENCH.msgtype)
         assert plain(deserialize_message(data, WrenchStamped)) == plain(by_rosbags)
@@ -150,7 +132,7 @@ def test_every_unit_has_its_pose_imu_and_odom_in_the_one_odom_frame() -> None:
     for _ in range(300):  # the trailer's axles on the bump
         outputs = stepper.step()
     distance = stepper.distance
-    payloads = encoder.encode_step(state_of(encoder, stepper, outputs, 3 * 10**9))
+    payloads = encoder.encode_step(encoder.stepper_state(stepper, outputs, 3 * 10**9))
     names = [name for name, _ in payloads]
     assert names == [
         "body_pose",
@@ -209,7 +191,7 @@ def test_the_transforms_and_markers_hold_every_unit_and_the_fifth_wheel() -> Non
     views = unit_views(outputs, COMBINATION)
     assert [unit.wheel_position.size for unit in views] == [6, 6]
     distance = stepper.distance
-    state = state_of(encoder, stepper, outputs, 0)
+    state = encoder.stepper_state(stepper, outputs, 0)
     _, static = encoder.tf_static(0)
     transforms = decoded(static, "tf2_msgs/msg/TFMessage").transforms
     assert [(t.header.frame_id, t.child_frame_id) for t in transforms] == [

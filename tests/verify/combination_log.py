@@ -72,15 +72,7 @@ def write_combination_log(path: Path, duration: float = 4.0) -> list[RideOutputs
     for step in range(round(duration / DT) + 1):
         outputs = stepper.output() if step == 0 else stepper.step()
         stamp = step * round(DT * 1e9)
-        state = encoder.state(
-            outputs,
-            k=step,
-            distance=stepper.distance,
-            position=stepper.position,
-            speed=stepper.speed,
-            road=stepper.road,
-            stamp_ns=stamp,
-        )
+        state = encoder.stepper_state(stepper, outputs, stamp)
         assert recorder.record_step(stamp, encoder.encode_step(state, MARKER_STEPS))
         seen.append(outputs)
     recorder.close()

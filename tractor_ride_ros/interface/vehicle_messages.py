@@ -64,7 +64,7 @@ from tractor_ride_ros.interface.topics import (
 )
 from tractor_ride_ros.interface.unit_state import UnitState, unit_views
 from tractor_ride_ros.interface.wheel_loads import WheelLoadsEncoder
-from tractor_ride_ros.model import RideOutputs, RoadProfile, Vehicle, as_combination
+from tractor_ride_ros.model import RideOutputs, RoadProfile, Stepper, Vehicle, as_combination
 
 FIFTH_WHEEL_FRAME: Final = "fifth_wheel"
 """The frame of a unit's fifth wheel (under the unit's namespace; the tractor's has none)."""
@@ -262,6 +262,18 @@ class VehicleEncoder:
         """What the messages of step ``k`` are made from, the units' states split once."""
         return StepState(
             outputs, self.units(outputs), k, distance, position, speed, road, stamp_ns
+        )
+
+    def stepper_state(self, stepper: Stepper, outputs: RideOutputs, stamp_ns: int) -> StepState:
+        """:meth:`state` of ``stepper``'s current step, whose outputs are ``outputs``."""
+        return self.state(
+            outputs,
+            k=stepper.k,
+            distance=stepper.distance,
+            position=stepper.position,
+            speed=stepper.speed,
+            road=stepper.road,
+            stamp_ns=stamp_ns,
         )
 
     def messages(self, marker_steps: int | None = None) -> list[StepMessage]:

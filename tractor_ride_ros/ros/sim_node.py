@@ -518,15 +518,7 @@ class SimNode(Node):
         a signal that shuts the context down makes the next publish raise, never a record.
         """
         stepper = self.stepper
-        view = self._vehicle.state(
-            self._outputs,
-            k=stepper.k,
-            distance=stepper.distance,
-            position=stepper.position,
-            speed=stepper.speed,
-            road=stepper.road,
-            stamp_ns=self._stamp(stepper.k),
-        )
+        view = self._vehicle.stepper_state(stepper, self._outputs, self._stamp(stepper.k))
         payloads = [
             (outlet, data) for outlet in self._outlets if (data := outlet.encode(view)) is not None
         ]
