@@ -255,8 +255,11 @@ def test_a_sigkill_then_recovery_keeps_every_step_flushed_before(
         process = ros_graph.start(sim_args(f"bag_path:={log}"))
         assert listener.spin_until(lambda: len(stamps) >= 50, PATIENCE_S), "no body_pose"
         flushed = listener.spin_until(lambda: len(_flushed_poses(log)) >= 150, PATIENCE_S)
-        process.kill()
-        process.communicate(timeout=PATIENCE_S)
+    # The kill comes after the listener has left the graph: a participant that is destroyed
+    # while it is still matched with a SIGKILLed one can crash inside Fast DDS (seen once as
+    # a SIGSEGV in destroy_node under load), which would take the test process with it.
+    process.kill()
+    process.communicate(timeout=PATIENCE_S)
     assert flushed, "no 1.5 s of steps in the log while the node ran"
     with pytest.warns(LogTruncatedWarning):  # the reader copes with the cut file
         kept = [m.log_time_ns for m in read_messages(log, topics=["/body_pose"])]
