@@ -102,12 +102,26 @@ class DeliveryGate:
         if not self._publishers or self._unconfirmed < self.depth:
             return False
         wait = Duration() if (self._saturated or not self._enabled) else self._timeout
-        if all(publisher.wait_for_all_acked(wait) for publisher in self._publishers):
-            self._unconfirmed = 0
+        if self._acknowledged(wait):
             self._saturated = False
             return False
         self._saturated = True
         return True
+
+    def confirm(self, timeout: float) -> bool:
+        """Whether the reliable subscribers acknowledged every state within ``timeout`` s.
+
+        This waits whether or not the gate is enabled. A subscriber's side can match the node's
+        writers later than the node sees it: until then it acknowledges nothing, and a run as
+        fast as possible would push its first states out of the writers' history.
+        """
+        return self._acknowledged(Duration(nanoseconds=round(timeout * 1e9)))
+
+    def _acknowledged(self, wait: Duration) -> bool:
+        if all(publisher.wait_for_all_acked(wait) for publisher in self._publishers):
+            self._unconfirmed = 0
+            return True
+        return False
 
     def published(self) -> None:
         """A step's states were published."""

@@ -489,6 +489,8 @@ class SimNode(Node):
         self._record(ROAD_PROFILE.name, self._road_data, self._start_ns)
         self._record(*self._vehicle.tf_static(self._start_ns), self._start_ns)
         self._emit()
+        if settings.wait_for_subscribers > 0:  # the subscribers waited for get step 0
+            self._gate.confirm(GATE_TIMEOUT_S if settings.realtime else PACED_GATE_TIMEOUT_S)
         if settings.realtime:
             self.create_timer(settings.diagnostics_period, self.publish_diagnostics)
             self.create_timer(settings.dt, self._on_tick)
