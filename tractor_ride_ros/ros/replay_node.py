@@ -320,7 +320,7 @@ class ReplayNode(Node):
         while True:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                finished, count = self._replay_once(start)
+                finished, count = self._replay_once(start, confirm_first=first_pass)
             if first_pass:
                 self.replayed = count
                 for warning in caught:
@@ -335,8 +335,15 @@ class ReplayNode(Node):
             start = time.monotonic()
             self._last_clock_ns = None
 
-    def _replay_once(self, start: float) -> tuple[bool, int]:
-        """One pass over the log; whether it reached the end, and the messages published."""
+    def _replay_once(self, start: float, *, confirm_first: bool) -> tuple[bool, int]:
+        """One pass over the log; whether it reached the end, and the messages published.
+
+        With ``confirm_first``, each topic's first message is waited for until its reliable
+        subscribers acknowledge it (at most :data:`ACK_TIMEOUT_S`; the schedule resumes where
+        it was): a subscriber's side can match this node's writer later than the node sees it,
+        and the messages published meanwhile would be lost to it.
+        """
+        unconfirmed = set(self._outputs) if confirm_first else set()
         first_ns: int | None = None
         skipped_ns = 0  # log time of the gaps replayed without waiting
         previous_ns = 0
@@ -366,8 +373,14 @@ class ReplayNode(Node):
             ):
                 self._clock_out.publish(encode_clock(message.log_time_ns))
                 self._last_clock_ns = message.log_time_ns
-            self._outputs[message.topic].publish(data)
+            publisher = self._outputs[message.topic]
+            publisher.publish(data)
             count += 1
+            if message.topic in unconfirmed:
+                unconfirmed.discard(message.topic)
+                waited = time.monotonic()
+                publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
+                start += time.monotonic() - waited
         return True, count
 
     def _skip(self, topic: str, data: bytes) -> None:
